@@ -1,0 +1,56 @@
+# dnf4d: the user's entry point. `make help` lists the targets.
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DELETE_ON_ERROR:
+.SUFFIXES:
+MAKEFLAGS += --warn-undefined-variables --no-builtin-rules
+
+BUILD ?= build
+JOBS ?= $(shell nproc)
+BIN := $(BUILD)/bin
+CMAKE_FLAGS ?=
+
+# Debian 12 packages the build, the tests and the demo need.
+DEB_PACKAGES := cmake g++ make ninja-build pkg-config libtorch-dev libopenblas0-pthread \
+  libgoogle-perftools-dev libopenvdb-dev libboost-iostreams-dev python3-imath libopenexr-dev \
+  libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
+  libgtest-dev libassimp-dev assimp-testmodels
+
+.DEFAULT_GOAL := help
+.PHONY: help deps build test unit cli-test bench clean
+
+help: ## List the targets
+	@echo "dnf4d: dictionary-based neural fields for 4D generation"
+	@echo
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | awk -F'\t' '{printf "  make %-10s %s\n", $$1, $$2}'
+	@echo
+	@echo "Variables: BUILD=$(BUILD) JOBS=$(JOBS) DATA OUT PRESET SAMPLES FRAMES (see docs/pipeline.md)"
+
+deps: ## Install the Debian packages that are missing (prints what it installs)
+	@missing=""; \
+	for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' "$$p" 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "deps: installing$$missing"; \
+	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
+	  $$sudo apt-get update -qq; \
+	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD)/build.ninja: CMakeLists.txt | deps
+	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: deps $(BUILD)/build.ninja ## Release build; programs land in build/bin/
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build ## Build, then run the unit tests (ctest) and the Bats tests of the programs
+	@tests/run-tests.sh $(BUILD)
+
+bench: build ## Run the benchmarks; JSON in build/bench/*.json
+	@tests/run-bench.sh $(BUILD)
+
+clean: ## Remove the build folder
+	rm -rf $(BUILD)
+
+-include pipelines/dnf.mk

@@ -1,0 +1,86 @@
+// The conventions every dnf4d program follows: one CLI11 option table, --help that says what
+// is read and written, -o for the output, --quiet/--seed/--threads/--force, one-line errors
+// with documented exit codes (common/io/error.hpp), and the provenance of what it writes.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "common/io/error.hpp"
+#include "common/io/h5.hpp"
+
+namespace dnf::cli {
+
+struct CommonOptions {
+  std::string output;   // -o; "-" = stdout
+  bool quiet = false;
+  bool force = false;   // replace existing outputs
+  uint64_t seed = 0;
+  int threads = 0;      // 0 = all cores
+};
+
+class Program {
+ public:
+  // reads/writes/example end up in --help.
+  Program(std::string name, std::string summary, std::string reads, std::string writes, std::string example);
+
+  CLI::App& app() { return app_; }
+  CommonOptions& common() { return common_; }
+  const std::string& name() const { return name_; }
+
+  // Standard options; call the ones the program supports before run().
+  CLI::Option* add_output(const std::string& help, bool required = true);
+  void add_force();
+  void add_seed(uint64_t default_seed = 1);
+  void add_threads();
+
+  // Parses argv and runs body; maps exceptions to "name: error: ..." and exit codes.
+  int run(int argc, char** argv, const std::function<void()>& body);
+
+  std::string command_line() const { return command_line_; }
+  h5::Provenance provenance(const std::string& format, const nlohmann::json& config,
+                            const std::string& version = "1.0") const;
+
+ private:
+  std::string name_;
+  CLI::App app_;
+  CommonOptions common_;
+  std::string command_line_;
+  bool has_threads_ = false;
+};
+
+// Name of the running program, for messages from library code ("dnf" before run()).
+const std::string& program_name();
+bool quiet();
+void warn(const std::string& message);  // stderr, always
+void info(const std::string& message);  // stderr, unless --quiet
+
+// SIGINT/SIGTERM set a flag that long loops poll (training writes a checkpoint and exits 4).
+void install_interrupt_handler();
+bool interrupted();
+void reset_interrupted();  // for tests
+
+// Progress on stderr: a bar on a terminal, a plain line every few seconds otherwise.
+class Progress {
+ public:
+  Progress(std::string label, int64_t total);
+  ~Progress();
+  void update(int64_t done, const std::string& status = "");
+  void finish(const std::string& status = "");
+
+ private:
+  std::string label_;
+  int64_t total_;
+  bool tty_;
+  bool finished_ = false;
+  double start_;
+  double last_print_ = -1e9;
+  int64_t done_ = 0;
+};
+
+double now_seconds();
+
+}  // namespace dnf::cli

@@ -1,0 +1,549 @@
+// HDF5 reader and writer over the C API (see h5.hpp).
+#include "common/io/h5.hpp"
+
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/error.hpp"
+
+namespace dnf::h5 {
+namespace {
+
+// HDF5 prints its own error stacks by default; we report our own one-line errors instead.
+struct SilenceHdf5 {
+  SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+};
+const SilenceHdf5 silence_hdf5;
+
+// Closes an HDF5 handle with the right function when it goes out of scope.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  ~Handle() { reset(); }
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) { reset(); id_ = o.id_; close_ = o.close_; o.id_ = -1; }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+
+ private:
+  hid_t id_ = -1;
+  Closer close_ = nullptr;
+};
+
+template <class T> hid_t mem_type();
+template <> hid_t mem_type<float>() { return H5T_NATIVE_FLOAT; }
+template <> hid_t mem_type<double>() { return H5T_NATIVE_DOUBLE; }
+template <> hid_t mem_type<int32_t>() { return H5T_NATIVE_INT32; }
+template <> hid_t mem_type<int64_t>() { return H5T_NATIVE_INT64; }
+template <> hid_t mem_type<uint8_t>() { return H5T_NATIVE_UINT8; }
+
+template <class T> const char* type_name();
+template <> const char* type_name<float>() { return "float32"; }
+template <> const char* type_name<double>() { return "float64"; }
+template <> const char* type_name<int32_t>() { return "int32"; }
+template <> const char* type_name<int64_t>() { return "int64"; }
+template <> const char* type_name<uint8_t>() { return "uint8"; }
+
+template <class T> bool type_matches(hid_t t) {
+  const H5T_class_t cls = H5Tget_class(t);
+  const size_t size = H5Tget_size(t);
+  if constexpr (std::is_floating_point_v<T>) return cls == H5T_FLOAT && size == sizeof(T);
+  else return cls == H5T_INTEGER && size == sizeof(T) &&
+              (H5Tget_sign(t) == H5T_SGN_NONE) == std::is_unsigned_v<T>;
+}
+
+std::string describe_type(hid_t t) {
+  const H5T_class_t cls = H5Tget_class(t);
+  const size_t bits = 8 * H5Tget_size(t);
+  if (cls == H5T_FLOAT) return "float" + std::to_string(bits);
+  if (cls == H5T_INTEGER)
+    return (H5Tget_sign(t) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(bits);
+  if (cls == H5T_STRING) return "string";
+  return "an unsupported type";
+}
+
+Handle string_type() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_cset(t.get(), H5T_CSET_UTF8);
+  return t;
+}
+
+std::string object_path(const std::string& object) { return object.empty() ? "/" : object; }
+
+}  // namespace
+
+std::string shape_string(const Shape& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + "]";
+}
+
+int64_t shape_size(const Shape& s) {
+  int64_t n = 1;
+  for (int64_t d : s) {
+    if (d < 0) throw Failure("negative dimension in shape " + shape_string(s));
+    if (d != 0 && n > std::numeric_limits<int64_t>::max() / d)
+      throw Failure("shape too large " + shape_string(s));
+    n *= d;
+  }
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct Writer::Impl {
+  std::string path;
+  io::AtomicFile out;
+  Handle file;
+  Impl(const std::string& p, bool force) : path(p), out(p, force) {}
+
+  Handle create_props() const {
+    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    return lcpl;
+  }
+
+  template <class T>
+  void write(const std::string& name, const T* data, const Shape& shape) {
+    const int64_t n = shape_size(shape);
+    std::vector<hsize_t> dims(shape.begin(), shape.end());
+    Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
+                               : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                 H5Sclose);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    // Large arrays are chunked along the first axis (~1 MiB chunks) and compressed.
+    if (!shape.empty() && n * static_cast<int64_t>(sizeof(T)) > (1 << 16) && shape[0] > 0) {
+      std::vector<hsize_t> chunk(dims);
+      const int64_t row = n / shape[0];
+      const int64_t rows = std::max<int64_t>(1, std::min<int64_t>(shape[0], (1 << 20) / std::max<int64_t>(1, row * sizeof(T))));
+      chunk[0] = static_cast<hsize_t>(rows);
+      H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+      H5Pset_shuffle(dcpl.get());
+      H5Pset_deflate(dcpl.get(), 4);
+    }
+    Handle lcpl = create_props();
+    Handle ds(H5Dcreate2(file.get(), name.c_str(), mem_type<T>(), space.get(), lcpl.get(), dcpl.get(),
+                         H5P_DEFAULT),
+              H5Dclose);
+    if (!ds.valid()) throw Failure("cannot create dataset " + name + " (" + path + ")");
+    if (n > 0 && H5Dwrite(ds.get(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      throw Failure("cannot write dataset " + name + " (" + path + ")");
+  }
+};
+
+Writer::Writer(const std::string& path, const Provenance& prov, bool force)
+    : impl_(std::make_unique<Impl>(path, force)) {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (impl_->out.is_stdout()) {
+    H5Pset_fapl_core(fapl.get(), 1 << 20, 0);  // in memory, no backing file
+    impl_->file = Handle(H5Fcreate("dnf-stdout.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  } else {
+    impl_->file =
+        Handle(H5Fcreate(impl_->out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  }
+  if (!impl_->file.valid()) throw Failure("cannot create HDF5 file (" + path + ")");
+  set_attr("format", prov.format);
+  set_attr("format_version", prov.version);
+  set_attr("producer", prov.producer);
+  set_attr("command", prov.command);
+  set_attr("config", prov.config.dump());
+  set_attr("seed", prov.seed);
+}
+
+Writer::~Writer() = default;
+
+const std::string& Writer::path() const { return impl_->path; }
+
+void Writer::write(const std::string& n, const float* d, const Shape& s) { impl_->write(n, d, s); }
+void Writer::write(const std::string& n, const double* d, const Shape& s) { impl_->write(n, d, s); }
+void Writer::write(const std::string& n, const int32_t* d, const Shape& s) { impl_->write(n, d, s); }
+void Writer::write(const std::string& n, const int64_t* d, const Shape& s) { impl_->write(n, d, s); }
+void Writer::write(const std::string& n, const uint8_t* d, const Shape& s) { impl_->write(n, d, s); }
+
+void Writer::write_strings(const std::string& name, const std::vector<std::string>& v) {
+  std::vector<const char*> ptrs;
+  for (const auto& s : v) ptrs.push_back(s.c_str());
+  hsize_t dim = v.size();
+  Handle space(H5Screate_simple(1, &dim, nullptr), H5Sclose);
+  Handle type = string_type();
+  Handle lcpl = impl_->create_props();
+  Handle ds(H5Dcreate2(impl_->file.get(), name.c_str(), type.get(), space.get(), lcpl.get(), H5P_DEFAULT,
+                       H5P_DEFAULT),
+            H5Dclose);
+  if (!ds.valid()) throw Failure("cannot create dataset " + name + " (" + path() + ")");
+  if (!v.empty() && H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
+    throw Failure("cannot write dataset " + name + " (" + path() + ")");
+}
+
+void Writer::create_group(const std::string& name) {
+  if (H5Lexists(impl_->file.get(), name.c_str(), H5P_DEFAULT) > 0) return;
+  Handle lcpl = impl_->create_props();
+  Handle g(H5Gcreate2(impl_->file.get(), name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  if (!g.valid()) throw Failure("cannot create group " + name + " (" + path() + ")");
+}
+
+void Writer::set_attr(const std::string& object, const std::string& key, const nlohmann::json& value) {
+  const hid_t f = impl_->file.get();
+  const std::string obj = object_path(object);
+  if (H5Aexists_by_name(f, obj.c_str(), key.c_str(), H5P_DEFAULT) > 0)
+    H5Adelete_by_name(f, obj.c_str(), key.c_str(), H5P_DEFAULT);
+  auto write_scalar = [&](hid_t type, const void* data) {
+    Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+    Handle a(H5Acreate_by_name(f, obj.c_str(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                               H5P_DEFAULT),
+             H5Aclose);
+    if (!a.valid() || H5Awrite(a.get(), type, data) < 0)
+      throw Failure("cannot write attribute " + key + " on " + obj + " (" + path() + ")");
+  };
+  auto write_array = [&](hid_t type, const void* data, hsize_t n) {
+    Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+    Handle a(H5Acreate_by_name(f, obj.c_str(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                               H5P_DEFAULT),
+             H5Aclose);
+    if (!a.valid() || (n > 0 && H5Awrite(a.get(), type, data) < 0))
+      throw Failure("cannot write attribute " + key + " on " + obj + " (" + path() + ")");
+  };
+  if (value.is_string()) {
+    const std::string s = value.get<std::string>();
+    const char* p = s.c_str();
+    Handle t = string_type();
+    write_scalar(t.get(), &p);
+  } else if (value.is_boolean()) {
+    const uint8_t b = value.get<bool>();
+    write_scalar(H5T_NATIVE_UINT8, &b);
+  } else if (value.is_number_unsigned()) {
+    const uint64_t v = value.get<uint64_t>();
+    write_scalar(H5T_NATIVE_UINT64, &v);
+  } else if (value.is_number_integer()) {
+    const int64_t v = value.get<int64_t>();
+    write_scalar(H5T_NATIVE_INT64, &v);
+  } else if (value.is_number_float()) {
+    const double v = value.get<double>();
+    write_scalar(H5T_NATIVE_DOUBLE, &v);
+  } else if (value.is_array() && !value.empty() &&
+             std::all_of(value.begin(), value.end(), [](const nlohmann::json& e) { return e.is_number(); })) {
+    const bool all_int = std::all_of(value.begin(), value.end(),
+                                     [](const nlohmann::json& e) { return e.is_number_integer(); });
+    if (all_int) {
+      std::vector<int64_t> v;
+      for (const auto& e : value) v.push_back(e.get<int64_t>());
+      write_array(H5T_NATIVE_INT64, v.data(), v.size());
+    } else {
+      std::vector<double> v;
+      for (const auto& e : value) v.push_back(e.get<double>());
+      write_array(H5T_NATIVE_DOUBLE, v.data(), v.size());
+    }
+  } else {
+    set_attr(object, key, nlohmann::json(value.dump()));
+  }
+}
+
+void Writer::commit() {
+  if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) throw Failure("cannot flush (" + path() + ")");
+  if (impl_->out.is_stdout()) {
+    const ssize_t size = H5Fget_file_image(impl_->file.get(), nullptr, 0);
+    if (size < 0) throw Failure("cannot build the HDF5 image for stdout");
+    std::vector<char> bytes(static_cast<size_t>(size));
+    H5Fget_file_image(impl_->file.get(), bytes.data(), bytes.size());
+    impl_->out.set_stdout_bytes(std::move(bytes));
+  }
+  impl_->file.reset();
+  impl_->out.commit();
+}
+
+// ---------------------------------------------------------------------------------------------
+struct Reader::Impl {
+  std::string path;
+  std::vector<char> image;  // keeps stdin bytes alive
+  Handle file;
+
+  [[noreturn]] void bad(const std::string& what, const std::string& name = {}) const {
+    throw InputError(what, name.empty() ? path : path + ": " + name);
+  }
+
+  Handle open_dataset(const std::string& name) const {
+    if (!exists(name)) bad("missing dataset", name);
+    Handle ds(H5Dopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!ds.valid()) bad("cannot open dataset", name);
+    return ds;
+  }
+
+  bool exists(const std::string& name) const {
+    // Walk the path so a missing intermediate group is not an error.
+    size_t pos = 0;
+    while (true) {
+      pos = name.find('/', pos + 1);
+      const std::string prefix = name.substr(0, pos);
+      if (!prefix.empty() && prefix != "/" && H5Lexists(file.get(), prefix.c_str(), H5P_DEFAULT) <= 0)
+        return false;
+      if (pos == std::string::npos) return true;
+    }
+  }
+
+  Shape shape_of(hid_t ds, const std::string& name) const {
+    Handle space(H5Dget_space(ds), H5Sclose);
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 0) bad("unreadable dataspace", name);
+    std::vector<hsize_t> dims(rank);
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    return Shape(dims.begin(), dims.end());
+  }
+
+  void check_shape(const Shape& got, const Shape& expected, const std::string& name) const {
+    if (expected.empty()) return;
+    bool ok = got.size() == expected.size();
+    for (size_t i = 0; ok && i < got.size(); ++i) ok = expected[i] < 0 || expected[i] == got[i];
+    if (!ok) {
+      std::string want = "[";
+      for (size_t i = 0; i < expected.size(); ++i)
+        want += (i ? ", " : "") + (expected[i] < 0 ? std::string("*") : std::to_string(expected[i]));
+      bad("shape " + shape_string(got) + ", expected " + want + "]", name);
+    }
+  }
+
+  template <class T>
+  Array<T> read(const std::string& name, const Shape& expected) const {
+    Handle ds = open_dataset(name);
+    Handle type(H5Dget_type(ds.get()), H5Tclose);
+    if (!type_matches<T>(type.get()))
+      bad("dtype " + describe_type(type.get()) + ", expected " + type_name<T>(), name);
+    Array<T> a;
+    a.shape = shape_of(ds.get(), name);
+    check_shape(a.shape, expected, name);
+    int64_t n;
+    try {
+      n = shape_size(a.shape);
+    } catch (const Error&) {
+      bad("dataset too large", name);
+    }
+    // A corrupt header can claim more data than the file can hold; check before allocating.
+    const haddr_t storage = H5Dget_storage_size(ds.get());
+    if (n > 0 && H5Pget_layout(Handle(H5Dget_create_plist(ds.get()), H5Pclose).get()) == H5D_CONTIGUOUS &&
+        storage < static_cast<haddr_t>(n) * sizeof(T))
+      bad("dataset truncated", name);
+    a.data.resize(static_cast<size_t>(n));
+    if (n > 0 && H5Dread(ds.get(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()) < 0)
+      bad("cannot read dataset (truncated or corrupt file?)", name);
+    return a;
+  }
+
+  void open_image(const std::string& name) {
+    if (!io::is_hdf5_bytes(image)) bad("not an HDF5 file");
+    const hid_t id = H5LTopen_file_image(image.data(), image.size(), H5LT_FILE_IMAGE_DONT_COPY |
+                                                                         H5LT_FILE_IMAGE_DONT_RELEASE);
+    if (id < 0) bad("not a readable HDF5 file (truncated or corrupt?)");
+    file = Handle(id, H5Fclose);
+  }
+};
+
+Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path == "-" ? "<stdin>" : path;
+  if (path == "-") {
+    impl_->image = io::read_all("-");
+    impl_->open_image(path);
+    return;
+  }
+  // Read the whole file: it lets truncated files fail cleanly and is how stdin works anyway.
+  impl_->image = io::read_all(path);
+  impl_->open_image(path);
+}
+
+Reader::Reader(const std::vector<char>& image, const std::string& name) : impl_(std::make_unique<Impl>()) {
+  impl_->path = name;
+  impl_->image = image;
+  impl_->open_image(name);
+}
+
+Reader::~Reader() = default;
+Reader::Reader(Reader&&) noexcept = default;
+
+const std::string& Reader::path() const { return impl_->path; }
+
+bool Reader::has(const std::string& name) const { return impl_->exists(name); }
+
+bool Reader::has_attr(const std::string& object, const std::string& key) const {
+  const std::string obj = object_path(object);
+  if (obj != "/" && !impl_->exists(obj)) return false;
+  return H5Aexists_by_name(impl_->file.get(), obj.c_str(), key.c_str(), H5P_DEFAULT) > 0;
+}
+
+nlohmann::json Reader::attr(const std::string& object, const std::string& key) const {
+  const std::string obj = object_path(object);
+  if (!has_attr(object, key)) impl_->bad("missing attribute " + key, obj);
+  Handle a(H5Aopen_by_name(impl_->file.get(), obj.c_str(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle type(H5Aget_type(a.get()), H5Tclose);
+  Handle space(H5Aget_space(a.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  const H5T_class_t cls = H5Tget_class(type.get());
+  const bool scalar = H5Sget_simple_extent_type(space.get()) == H5S_SCALAR;
+  if (n < 0 || n > (1 << 24)) impl_->bad("attribute " + key + " has a bad size", obj);
+  if (cls == H5T_STRING) {
+    if (!scalar) impl_->bad("attribute " + key + " is a string array", obj);
+    if (H5Tis_variable_str(type.get()) > 0) {
+      Handle mt = string_type();
+      char* p = nullptr;
+      if (H5Aread(a.get(), mt.get(), &p) < 0) impl_->bad("cannot read attribute " + key, obj);
+      std::string s = p ? p : "";
+      H5free_memory(p);
+      return s;
+    }
+    const size_t size = H5Tget_size(type.get());
+    std::string s(size, '\0');
+    Handle mt(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mt.get(), size);
+    if (H5Aread(a.get(), mt.get(), s.data()) < 0) impl_->bad("cannot read attribute " + key, obj);
+    s.resize(std::strlen(s.c_str()));
+    return s;
+  }
+  if (cls == H5T_INTEGER || cls == H5T_FLOAT) {
+    nlohmann::json out = nlohmann::json::array();
+    if (cls == H5T_FLOAT) {
+      std::vector<double> v(n);
+      H5Aread(a.get(), H5T_NATIVE_DOUBLE, v.data());
+      for (double x : v) out.push_back(x);
+    } else if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
+      std::vector<uint64_t> v(n);
+      H5Aread(a.get(), H5T_NATIVE_UINT64, v.data());
+      for (auto x : v) out.push_back(x);
+    } else {
+      std::vector<int64_t> v(n);
+      H5Aread(a.get(), H5T_NATIVE_INT64, v.data());
+      for (auto x : v) out.push_back(x);
+    }
+    return scalar ? out[0] : out;
+  }
+  impl_->bad("attribute " + key + " has an unsupported type", obj);
+}
+
+nlohmann::json Reader::attr_or(const std::string& object, const std::string& key,
+                               const nlohmann::json& fallback) const {
+  return has_attr(object, key) ? attr(object, key) : fallback;
+}
+
+std::string Reader::format() const {
+  const auto v = attr_or("", "format", "");
+  return v.is_string() ? v.get<std::string>() : "";
+}
+
+std::string Reader::version() const {
+  const auto v = attr_or("", "format_version", "");
+  return v.is_string() ? v.get<std::string>() : "";
+}
+
+void Reader::expect_format(const std::string& format, int supported_major) const {
+  const std::string got = this->format();
+  if (got != format)
+    throw InputError("format is " + (got.empty() ? std::string("missing") : "'" + got + "'") +
+                         ", expected '" + format + "'",
+                     impl_->path);
+  const std::string ver = version();
+  int major = -1;
+  try {
+    major = std::stoi(ver);
+  } catch (...) {
+    throw InputError("format_version '" + ver + "' is not MAJOR.MINOR", impl_->path);
+  }
+  if (major > supported_major)
+    throw InputError("format_version " + ver + " is newer than this program reads (" +
+                         std::to_string(supported_major) + ".x)",
+                     impl_->path, "upgrade dnf4d");
+}
+
+nlohmann::json Reader::config() const {
+  const auto v = attr_or("", "config", "{}");
+  if (!v.is_string()) return nlohmann::json::object();
+  try {
+    return nlohmann::json::parse(v.get<std::string>());
+  } catch (const std::exception&) {
+    throw InputError("attribute config is not valid JSON", impl_->path);
+  }
+}
+
+uint64_t Reader::seed() const {
+  const auto v = attr_or("", "seed", 0);
+  return v.is_number() ? v.get<uint64_t>() : 0;
+}
+
+std::vector<std::string> Reader::children(const std::string& group) const {
+  const std::string g = object_path(group);
+  if (g != "/" && !impl_->exists(g)) impl_->bad("missing group", g);
+  Handle gid(H5Gopen2(impl_->file.get(), g.c_str(), H5P_DEFAULT), H5Gclose);
+  if (!gid.valid()) impl_->bad("not a group", g);
+  H5G_info_t info;
+  H5Gget_info(gid.get(), &info);
+  std::vector<std::string> names;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len = H5Lget_name_by_idx(gid.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    std::string name(static_cast<size_t>(len), '\0');
+    H5Lget_name_by_idx(gid.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), len + 1, H5P_DEFAULT);
+    names.push_back(name);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+Shape Reader::shape(const std::string& name) const {
+  Handle ds = impl_->open_dataset(name);
+  return impl_->shape_of(ds.get(), name);
+}
+
+std::vector<std::string> Reader::datasets() const {
+  std::vector<std::string> out;
+  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  H5Ovisit2(impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string Reader::dtype(const std::string& name) const {
+  Handle ds = impl_->open_dataset(name);
+  Handle type(H5Dget_type(ds.get()), H5Tclose);
+  return describe_type(type.get());
+}
+
+Array<float> Reader::read_f32(const std::string& n, const Shape& e) const { return impl_->read<float>(n, e); }
+Array<double> Reader::read_f64(const std::string& n, const Shape& e) const { return impl_->read<double>(n, e); }
+Array<int32_t> Reader::read_i32(const std::string& n, const Shape& e) const { return impl_->read<int32_t>(n, e); }
+Array<int64_t> Reader::read_i64(const std::string& n, const Shape& e) const { return impl_->read<int64_t>(n, e); }
+Array<uint8_t> Reader::read_u8(const std::string& n, const Shape& e) const { return impl_->read<uint8_t>(n, e); }
+
+std::vector<std::string> Reader::read_strings(const std::string& name, int64_t expected_count) const {
+  Handle ds = impl_->open_dataset(name);
+  Handle type(H5Dget_type(ds.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0)
+    impl_->bad("dtype " + describe_type(type.get()) + ", expected variable-length strings", name);
+  const Shape s = impl_->shape_of(ds.get(), name);
+  if (s.size() != 1) impl_->bad("shape " + shape_string(s) + ", expected one dimension", name);
+  if (expected_count >= 0 && s[0] != expected_count)
+    impl_->bad(std::to_string(s[0]) + " strings, expected " + std::to_string(expected_count), name);
+  std::vector<char*> ptrs(static_cast<size_t>(s[0]), nullptr);
+  Handle mt = string_type();
+  if (!ptrs.empty() && H5Dread(ds.get(), mt.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
+    impl_->bad("cannot read dataset", name);
+  std::vector<std::string> out;
+  for (char* p : ptrs) {
+    out.emplace_back(p ? p : "");
+    H5free_memory(p);
+  }
+  return out;
+}
+
+}  // namespace dnf::h5

@@ -1,0 +1,1 @@
+dnf_program(anim-info DEPS dnf_geometry)
