@@ -1,0 +1,1 @@
+dnf_library(nn TORCH DEPS dnf_io dnf_cli)

@@ -1,0 +1,189 @@
+// Checkpoints and the training-loop bookkeeping (see checkpoint.hpp).
+#include "common/nn/checkpoint.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/error.hpp"
+
+namespace dnf::nn {
+
+void add_checkpoint_options(cli::Program& prog, CheckpointOptions& opts) {
+  auto& app = prog.app();
+  app.add_option("--checkpoint", opts.path, "Checkpoint file (default: OUTPUT.ckpt)")->type_name("PATH");
+  app.add_option("--checkpoint-every", opts.every, "Also write the checkpoint every N epochs (0 = only on interrupt)")
+      ->capture_default_str();
+  app.add_flag("--resume", opts.resume, "Continue from the checkpoint (same inputs, seed and threads)");
+}
+
+std::string checkpoint_path(const CheckpointOptions& opts, const std::string& output) {
+  if (!opts.path.empty()) return opts.path;
+  if (output.empty() || output == "-") return cli::program_name() + ".ckpt";
+  return output + ".ckpt";
+}
+
+std::mt19937_64 epoch_rng(uint64_t seed, int64_t epoch) {
+  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(epoch),
+                    static_cast<uint32_t>(static_cast<uint64_t>(epoch) >> 32), 0x65706fu};
+  return std::mt19937_64(seq);
+}
+
+Checkpoint::Checkpoint(std::string path) : path_(std::move(path)) {}
+void Checkpoint::add(const std::string& name, torch::nn::Module& m) { modules_.emplace_back(name, &m); }
+void Checkpoint::add(const std::string& name, torch::optim::Optimizer& o) { optimizers_.emplace_back(name, &o); }
+void Checkpoint::add(const std::string& name, torch::Tensor& t) { tensors_.emplace_back(name, &t); }
+bool Checkpoint::exists() const { return access(path_.c_str(), F_OK) == 0; }
+void Checkpoint::remove() const { std::remove(path_.c_str()); }
+
+void Checkpoint::save(const TrainingState& s, const nlohmann::json& fingerprint) const {
+  torch::serialize::OutputArchive archive;
+  std::ostringstream rng;
+  rng << s.rng;
+  const nlohmann::json meta = {{"format", "dnf.checkpoint"}, {"version", 1},
+                               {"fingerprint", fingerprint},   {"epoch", s.epoch},
+                               {"step", s.step},               {"epoch_step", s.epoch_step},
+                               {"epoch_loss_sum", s.epoch_loss_sum}, {"loss_history", s.loss_history},
+                               {"rng", rng.str()},             {"extra", s.extra}};
+  archive.write("meta", c10::IValue(meta.dump()));
+  for (const auto& [name, m] : modules_) {
+    torch::serialize::OutputArchive sub;
+    m->save(sub);
+    archive.write("module." + name, sub);
+  }
+  for (const auto& [name, o] : optimizers_) {
+    torch::serialize::OutputArchive sub;
+    o->save(sub);
+    archive.write("optimizer." + name, sub);
+  }
+  for (const auto& [name, t] : tensors_) archive.write("tensor." + name, t->detach().cpu());
+  io::AtomicFile out(path_, true);
+  try {
+    archive.save_to(out.temp_path());
+  } catch (const std::exception& e) {
+    throw Failure("cannot write the checkpoint (" + path_ + ")");
+  }
+  out.commit();
+}
+
+void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
+  if (!exists())
+    throw InputError("no checkpoint to resume from", path_, "run without --resume, or name it with --checkpoint");
+  torch::serialize::InputArchive archive;
+  nlohmann::json meta;
+  try {
+    archive.load_from(path_);
+    c10::IValue v;
+    if (!archive.try_read("meta", v) || !v.isString()) throw std::runtime_error("no meta record");
+    meta = nlohmann::json::parse(v.toStringRef());
+  } catch (const std::exception& e) {
+    throw InputError("not a dnf4d checkpoint", path_);
+  }
+  if (meta.value("format", "") != "dnf.checkpoint") throw InputError("not a dnf4d checkpoint", path_);
+  if (meta["fingerprint"] != fingerprint)
+    throw InputError("checkpoint was written by a different configuration or inputs", path_,
+                     "resume with the same inputs and settings, or delete the checkpoint");
+  const std::string* current = nullptr;
+  try {
+    for (const auto& [name, m] : modules_) {
+      current = &name;
+      torch::serialize::InputArchive sub;
+      archive.read("module." + name, sub);
+      m->load(sub);
+    }
+    for (const auto& [name, o] : optimizers_) {
+      current = &name;
+      torch::serialize::InputArchive sub;
+      archive.read("optimizer." + name, sub);
+      o->load(sub);
+    }
+    for (const auto& [name, t] : tensors_) {
+      current = &name;
+      torch::Tensor loaded;
+      archive.read("tensor." + name, loaded);
+      if (!loaded.sizes().equals(t->sizes())) throw std::runtime_error("shape differs");
+      torch::NoGradGuard no_grad;
+      t->copy_(loaded.to(t->device(), t->scalar_type()));
+    }
+  } catch (const std::exception& e) {
+    throw InputError("checkpoint does not match this training run (" + (current ? *current : std::string("?")) + ")",
+                     path_);
+  }
+  s.epoch = meta["epoch"];
+  s.step = meta["step"];
+  s.epoch_step = meta["epoch_step"];
+  s.epoch_loss_sum = meta["epoch_loss_sum"];
+  s.loss_history = meta["loss_history"].get<std::vector<double>>();
+  std::istringstream rng(meta["rng"].get<std::string>());
+  rng >> s.rng;
+  s.extra = meta["extra"];
+}
+
+TrainingLoop::TrainingLoop(Checkpoint& checkpoint, CheckpointOptions opts, nlohmann::json fingerprint, uint64_t seed)
+    : ckpt_(checkpoint), opts_(std::move(opts)), fingerprint_(std::move(fingerprint)), seed_(seed) {}
+
+bool TrainingLoop::start() {
+  cli::install_interrupt_handler();
+  if (opts_.resume) {
+    ckpt_.load(state_, fingerprint_);
+    saved_once_ = true;
+    cli::info("resuming from " + ckpt_.path() + " at epoch " + std::to_string(state_.epoch) + ", step " +
+              std::to_string(state_.step));
+    return true;
+  }
+  std::seed_seq seq{static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), 0x7472u};
+  state_.rng = std::mt19937_64(seq);
+  return false;
+}
+
+void TrainingLoop::save() const { ckpt_.save(state_, fingerprint_); }
+
+void TrainingLoop::interrupt() {
+  save();
+  throw Interrupted("interrupted at epoch " + std::to_string(state_.epoch) + ", step " + std::to_string(state_.step) +
+                        "; checkpoint written to " + ckpt_.path(),
+                    "run the same command with --resume to continue");
+}
+
+void TrainingLoop::end_step(double loss) {
+  double best = std::numeric_limits<double>::infinity();
+  for (double l : state_.loss_history) best = std::min(best, l);
+  const bool exploded = std::isfinite(best) && best > 0 && loss > opts_.explode_factor * best;
+  if (!std::isfinite(loss) || exploded) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g", loss);
+    std::string kept = saved_once_ && ckpt_.exists() ? "; the last good checkpoint is kept in " + ckpt_.path()
+                                                     : "; no checkpoint was written (use --checkpoint-every)";
+    throw Failure(std::string("training diverged: ") + (std::isfinite(loss) ? "exploding" : "non-finite") +
+                      " loss " + buf + " at epoch " + std::to_string(state_.epoch) + ", step " +
+                      std::to_string(state_.step) + kept,
+                  "lower the learning rates (--lr-*) and resume, or check the inputs for bad values");
+  }
+  state_.step += 1;
+  state_.epoch_step += 1;
+  state_.epoch_loss_sum += loss;
+  if (cli::interrupted()) interrupt();
+}
+
+void TrainingLoop::end_epoch() {
+  const double mean = state_.epoch_step > 0 ? state_.epoch_loss_sum / state_.epoch_step : 0.0;
+  state_.loss_history.push_back(mean);
+  state_.epoch += 1;
+  state_.epoch_step = 0;
+  state_.epoch_loss_sum = 0;
+  if (cli::interrupted()) interrupt();
+  if (opts_.every > 0 && state_.epoch % opts_.every == 0) {
+    save();
+    saved_once_ = true;
+  }
+}
+
+void TrainingLoop::finish() {
+  if (ckpt_.exists() && (saved_once_ || opts_.resume)) ckpt_.remove();
+}
+
+}  // namespace dnf::nn
