@@ -1,0 +1,174 @@
+# pipelines/dnf.mk: the DNF pipeline as make rules (included by the top-level Makefile).
+#
+#   make demo                                   built-in animals, demo preset, runs/demo/
+#   make pipeline DATA=path/to/*.anime PRESET=paper OUT=runs/x
+#
+# From raw sequences to generated animations:
+#   DATA --manifest.sh--> OUT/manifest.tsv (train/test split)
+#   seq --mesh-sample--> OUT/samples/NAME.motion.h5     seq --sdf-bake--> OUT/samples/NAME.sdf.h5
+#   train sdf samples --fit-shape--> OUT/fields/shape-field.h5
+#   train motion samples + shape field --fit-motion--> OUT/fields/motion-field.h5
+#   field + samples --svd-compress--> OUT/dict/shape-dict.h5, OUT/dict/motion-dict.h5
+#   dicts --train-shape/train-motion--> OUT/priors/shape-prior.h5, OUT/priors/motion-prior.h5
+#   priors --sample--> OUT/generated.h5 --extract--> OUT/generated/*.{anime,glb,vdb}
+#   generated vs test (and train) split --evaluate--> OUT/metrics.json; --render--> OUT/preview.png
+# Every recipe passes --force: make decides when an output is out of date.
+
+PRESET ?= demo
+OUT ?= runs/$(PRESET)
+# DATA: a folder (with manifest.tsv, or .anime/.h5 files) or a list/glob of sequence files.
+# Left empty, the built-in synthetic animals are generated into OUT/data.
+DATA ?=
+SAMPLES ?= 8
+FRAMES ?= 16
+SEED ?= 1
+# Built-in data set size (used when DATA is empty).
+IDENTITIES ?= 8
+MOTIONS ?= 3
+DEVICE ?= auto
+# Extra options per stage, e.g. FIT_SHAPE_FLAGS="--epochs 50".
+MESH_SAMPLE_FLAGS ?=
+SDF_BAKE_FLAGS ?=
+FIT_SHAPE_FLAGS ?=
+FIT_MOTION_FLAGS ?=
+SVD_SHAPE_FLAGS ?=
+SVD_MOTION_FLAGS ?=
+TRAIN_SHAPE_FLAGS ?=
+TRAIN_MOTION_FLAGS ?=
+SAMPLE_FLAGS ?=
+EXTRACT_FLAGS ?=
+EVALUATE_FLAGS ?=
+
+PRESET_FILE := $(wildcard $(PRESET))
+P := --preset $(PRESET) --seed $(SEED) --force
+T := $(P) --device $(DEVICE)
+
+.PHONY: demo pipeline outputs samples fields dicts priors generate metrics preview manifest
+
+# ---------------------------------------------------------------------------------------------
+# The built-in data set.
+ifeq ($(strip $(DATA)),)
+DATA_ARG := $(OUT)/data
+$(OUT)/data/manifest.tsv: | $(BIN)/synth-animals
+	$(BIN)/synth-animals --out $(OUT)/data --identities $(IDENTITIES) --motions $(MOTIONS) \
+	  --frames $(FRAMES) --seed $(SEED) --force
+DATA_DEPS := $(OUT)/data/manifest.tsv
+else
+DATA_ARG := $(DATA)
+DATA_DEPS := $(wildcard $(DATA) $(addsuffix /manifest.tsv,$(DATA)))
+endif
+
+$(OUT)/manifest.tsv: $(DATA_DEPS)
+	@mkdir -p $(@D)
+	pipelines/manifest.sh $(DATA_ARG) >$@.tmp && mv $@.tmp $@
+
+# manifest.mk turns the manifest into make variables; make re-reads it when it changes.
+$(OUT)/manifest.mk: $(OUT)/manifest.tsv pipelines/manifest-to-make.awk
+	awk -F'\t' -f pipelines/manifest-to-make.awk $< >$@.tmp && mv $@.tmp $@
+
+manifest: $(OUT)/manifest.tsv
+
+# Only pipeline goals read the manifest (so `make help` never generates data).
+PIPELINE_GOALS := pipeline outputs samples fields dicts priors generate metrics preview $(OUT)/%
+ifneq ($(filter $(PIPELINE_GOALS),$(MAKECMDGOALS)),)
+-include $(OUT)/manifest.mk
+endif
+ALL_NAMES ?=
+TRAIN_NAMES ?=
+TEST_NAMES ?=
+
+src = $(SRC_$(1))
+SDF_TRAIN := $(TRAIN_NAMES:%=$(OUT)/samples/%.sdf.h5)
+MOTION_TRAIN := $(TRAIN_NAMES:%=$(OUT)/samples/%.motion.h5)
+
+# ---------------------------------------------------------------------------------------------
+# Per-sequence stages (embarrassingly parallel: make -j, or Slurm job arrays).
+define sequence_rules
+$(OUT)/samples/$(1).sdf.h5: $(SRC_$(1)) $(PRESET_FILE) | $(BIN)/sdf-bake
+	@mkdir -p $$(@D)
+	$(BIN)/sdf-bake $$< -o $$@ $(P) --quiet $(SDF_BAKE_FLAGS)
+$(OUT)/samples/$(1).motion.h5: $(SRC_$(1)) $(PRESET_FILE) | $(BIN)/mesh-sample
+	@mkdir -p $$(@D)
+	$(BIN)/mesh-sample $$< -o $$@ $(P) --quiet --frames $(FRAMES) $(MESH_SAMPLE_FLAGS)
+endef
+$(foreach n,$(ALL_NAMES),$(eval $(call sequence_rules,$(n))))
+
+samples: $(SDF_TRAIN) $(MOTION_TRAIN)
+
+# ---------------------------------------------------------------------------------------------
+# Fields, dictionaries and priors learn from the train split only.
+$(OUT)/fields/shape-field.h5: $(SDF_TRAIN) $(PRESET_FILE) | $(BIN)/fit-shape
+	@mkdir -p $(@D)
+	$(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
+
+$(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(PRESET_FILE) | $(BIN)/fit-motion
+	@mkdir -p $(@D)
+	$(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
+
+fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
+
+$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) | $(BIN)/svd-compress
+	@mkdir -p $(@D)
+	$(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
+
+$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) | $(BIN)/svd-compress
+	@mkdir -p $(@D)
+	$(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
+
+dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
+
+$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 | $(BIN)/train-shape
+	@mkdir -p $(@D)
+	$(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
+
+$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 | $(BIN)/train-motion
+	@mkdir -p $(@D)
+	$(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
+
+priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
+
+# ---------------------------------------------------------------------------------------------
+# Generation, meshes, metrics and a preview.
+$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 | $(BIN)/sample
+	$(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
+	  --count $(SAMPLES) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
+
+# extract writes a folder; its manifest marks it complete.
+$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 | $(BIN)/extract
+	$(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
+	  -o $(@D) $(T) $(EXTRACT_FLAGS)
+
+generate: $(OUT)/generated/manifest.tsv
+
+$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv | $(BIN)/evaluate
+	$(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
+	  --train $(OUT)/manifest.tsv -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
+
+metrics: $(OUT)/metrics.json
+
+# Generated animals (first rows) above training animals (last rows), frames across.
+PREVIEW_ROWS ?= 4
+$(OUT)/preview.png: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv | $(BIN)/render
+	$(BIN)/render $$(awk -F'\t' 'NR > 1 {print "$(OUT)/generated/" $$1}' $(OUT)/generated/manifest.tsv | head -n $(PREVIEW_ROWS)) \
+	  $$(awk -F'\t' 'NR > 1 && $$6 == "train" {print $$1}' $(OUT)/manifest.tsv | head -n $(PREVIEW_ROWS)) \
+	  --frames 0:$(FRAMES):3 -o $@ --force
+
+preview: $(OUT)/preview.png
+
+# Everything the pipeline makes (no build step: `make outputs` on an up-to-date run does nothing).
+outputs: $(OUT)/metrics.json $(OUT)/preview.png
+
+pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
+	@$(MAKE) --no-print-directory outputs
+	@echo
+	@echo "pipeline: done ($(OUT))"
+	@echo "  generated animations: $(OUT)/generated/ (.glb for Blender/three.js, .anime, .vdb)"
+	@echo "  preview:              $(OUT)/preview.png (generated rows on top, training rows below)"
+	@echo "  metrics:              $(OUT)/metrics.json"
+
+demo: ## Install, build, generate the built-in animals and run the whole pipeline into runs/demo/
+	@$(MAKE) --no-print-directory pipeline PRESET=demo OUT=runs/demo DATA=
+
+# The stages need the programs (order-only: rebuilding a program does not rerun the stages).
+$(BIN)/%:
+	@echo "dnf.mk: error: $@ is missing (run make build)" >&2; exit 1
