@@ -18,19 +18,21 @@ wait_for_end=0
 vars=()
 out=""
 preset=demo
+build=build
 for a in "$@"; do
   case "$a" in
     --wait) wait_for_end=1 ;;
     -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     OUT=*) out=${a#OUT=}; vars+=("$a") ;;
     PRESET=*) preset=${a#PRESET=}; vars+=("$a") ;;
+    BUILD=*) build=${a#BUILD=}; vars+=("$a") ;;
     *=*) vars+=("$a") ;;
     *) echo "submit.sh: error: unknown argument '$a' (expected VAR=value or --wait)" >&2; exit 2 ;;
   esac
 done
 [ -n "$out" ] || { out=runs/$preset; vars+=("OUT=$out"); }
 command -v sbatch >/dev/null || { echo "submit.sh: error: sbatch not found (is this a Slurm login node?)" >&2; exit 1; }
-[ -x build/bin/fit-shape ] || { echo "submit.sh: error: programs not built (run make build first)" >&2; exit 1; }
+[ -x "$build/bin/fit-shape" ] || { echo "submit.sh: error: programs not built (run make build first)" >&2; exit 1; }
 
 # The manifest is made once here, so array tasks only read it.
 make --no-print-directory "${vars[@]}" "$out/manifest.mk" >/dev/null

@@ -1,0 +1,56 @@
+#!/usr/bin/env bats
+# The whole pipeline through make with the tiny preset: outputs, incrementality, make -j.
+load helpers
+
+# One run for the file: tiny preset, 3 identities x 2 motions x 8 frames, built-in animals.
+setup_file() {
+  export RUN="$BATS_FILE_TMPDIR/run"
+  export MAKEVARS="OUT=$RUN PRESET=tiny IDENTITIES=3 MOTIONS=2 FRAMES=8 SAMPLES=2 BUILD=$(dirname "$DNF_BIN")"
+  make -C "$DNF_ROOT" --no-print-directory -j2 outputs $MAKEVARS >"$BATS_FILE_TMPDIR/first.log" 2>&1 ||
+    { tail -n 40 "$BATS_FILE_TMPDIR/first.log" >&3; return 1; }
+}
+
+@test "tiny pipeline under make -j2 makes every output" {
+  for f in manifest.tsv fields/shape-field.h5 fields/motion-field.h5 dict/shape-dict.h5 dict/motion-dict.h5 \
+           priors/shape-prior.h5 priors/motion-prior.h5 generated.h5 generated/manifest.tsv metrics.json preview.png; do
+    [ -s "$RUN/$f" ] || { echo "missing $f"; return 1; }
+  done
+  [ "$(ls "$RUN"/generated/*.glb | wc -l)" -eq 2 ]
+  [ "$(ls "$RUN"/generated/*.anime | wc -l)" -eq 2 ]
+  run anim-info --json "$(ls "$RUN"/generated/*.anime | head -n 1)"
+  [ "$status" -eq 0 ]
+  [[ "$output" == *'"frames": 8'* ]]
+  # Only train sequences were fitted.
+  n_train=$(awk -F'\t' 'NR > 1 && $6 == "train"' "$RUN/manifest.tsv" | wc -l)
+  anim-info --json "$RUN/fields/shape-field.h5" >field.json
+  [ "$(json_get field.json '["datasets"]["codes"]["shape"][0]')" -eq "$n_train" ]
+  python3 - "$RUN/metrics.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+flat = json.dumps(m)
+for key in ("mmd", "cov", "1nna"):
+    assert key in flat.lower().replace("-", "").replace("_", ""), key
+PY
+}
+
+@test "a second run has nothing to do" {
+  run make -C "$DNF_ROOT" --no-print-directory outputs $MAKEVARS
+  [ "$status" -eq 0 ]
+  [[ "$output" == *"Nothing to be done for 'outputs'"* ]]
+  run make -C "$DNF_ROOT" -q outputs $MAKEVARS
+  [ "$status" -eq 0 ]
+}
+
+@test "touching one sequence reruns only what depends on it" {
+  seq=$(awk -F'\t' 'NR > 1 && $6 == "train" {print $1; exit}' "$RUN/manifest.tsv")
+  name=$(basename "${seq%.*}")
+  test_seq=$(awk -F'\t' 'NR > 1 && $6 == "test" {print $2; exit}' "$RUN/manifest.tsv")
+  touch "$seq"
+  run make -C "$DNF_ROOT" --no-print-directory -n outputs $MAKEVARS
+  [ "$status" -eq 0 ]
+  [[ "$output" == *"samples/$name.sdf.h5"* ]]
+  [[ "$output" == *"fit-shape"* ]]
+  # Other sequences' samples are not redone.
+  [ "$(grep -c 'build/bin/sdf-bake\|/sdf-bake ' <<<"$output")" -eq 1 ]
+  [[ "$output" != *"$test_seq.sdf.h5 "* ]]
+}
