@@ -64,4 +64,7 @@ class Dictionary {
   std::unique_ptr<Impl> impl_;
 };
 
+// Threads for the evaluation (libtorch + BLAS), 0 = all cores; as nn::configure_threads.
+void configure_evaluation_threads(int threads);
+
 }  // namespace dnf::dictionary

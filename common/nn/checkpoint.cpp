@@ -13,20 +13,6 @@
 
 namespace dnf::nn {
 
-void add_checkpoint_options(cli::Program& prog, CheckpointOptions& opts) {
-  auto& app = prog.app();
-  app.add_option("--checkpoint", opts.path, "Checkpoint file (default: OUTPUT.ckpt)")->type_name("PATH");
-  app.add_option("--checkpoint-every", opts.every, "Also write the checkpoint every N epochs (0 = only on interrupt)")
-      ->capture_default_str();
-  app.add_flag("--resume", opts.resume, "Continue from the checkpoint (same inputs, seed and threads)");
-}
-
-std::string checkpoint_path(const CheckpointOptions& opts, const std::string& output) {
-  if (!opts.path.empty()) return opts.path;
-  if (output.empty() || output == "-") return cli::program_name() + ".ckpt";
-  return output + ".ckpt";
-}
-
 std::mt19937_64 epoch_rng(uint64_t seed, int64_t epoch) {
   std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(epoch),
                     static_cast<uint32_t>(static_cast<uint64_t>(epoch) >> 32), 0x65706fu};

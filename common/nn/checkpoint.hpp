@@ -33,21 +33,11 @@
 #include <torch/torch.h>
 
 #include "common/cli/program.hpp"
+#include "common/nn/options.hpp"
 
 namespace dnf::nn {
 
-struct CheckpointOptions {
-  std::string path;              // --checkpoint PATH; empty = "<output>.ckpt"
-  int64_t every = 0;             // --checkpoint-every N: also write one every N epochs (0 = off)
-  bool resume = false;           // --resume: continue from the checkpoint
-  double explode_factor = 1e3;   // a step loss above factor * best epoch loss counts as diverged
-};
-
-// Adds --checkpoint, --checkpoint-every and --resume to the program.
-void add_checkpoint_options(cli::Program& prog, CheckpointOptions& opts);
-
-// opts.path, else output + ".ckpt" (output "-": "<program name>.ckpt" in the current folder).
-std::string checkpoint_path(const CheckpointOptions& opts, const std::string& output);
+// CheckpointOptions, add_checkpoint_options() and checkpoint_path() are in options.hpp.
 
 // What a trainer needs to continue exactly where it stopped.
 struct TrainingState {

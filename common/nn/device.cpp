@@ -32,11 +32,4 @@ void configure_threads(int threads) {
   if (openblas_set_num_threads) openblas_set_num_threads(n);
 }
 
-void add_device_option(cli::Program& prog, std::string& spec) {
-  if (spec.empty()) spec = "auto";
-  prog.app()
-      .add_option("--device", spec, "Where to compute: auto (CUDA if available), cpu, cuda, cuda:N")
-      ->capture_default_str();
-}
-
 }  // namespace dnf::nn

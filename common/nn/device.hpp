@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include "common/cli/program.hpp"
+#include "common/nn/options.hpp"
 
 namespace dnf::nn {
 
@@ -19,7 +20,6 @@ torch::Device select_device(const std::string& spec);
 // 0 = all cores (std::thread::hardware_concurrency). Deterministic for a fixed thread count.
 void configure_threads(int threads);
 
-// Adds `--device SPEC` (default "auto") to the program; `spec` receives the value.
-void add_device_option(cli::Program& prog, std::string& spec);
+// add_device_option(prog, spec) (--device) is in options.hpp.
 
 }  // namespace dnf::nn

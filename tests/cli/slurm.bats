@@ -27,5 +27,6 @@ load helpers
   done
   [ "$(ls "$WORK"/run/generated/*.glb | wc -l)" -eq 2 ]
   # Daemons are gone.
-  ! pgrep -x slurmctld
+  run sinfo -h
+  [ "$status" -ne 0 ]
 }
