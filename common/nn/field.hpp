@@ -1,0 +1,74 @@
+// The neural field MLP of SPEC 2/3 (shape: codes + encoding -> tanh SDF; motion: shape code +
+// motion code + encoding of a frame-0 point -> offset), and the dnf.shape-field /
+// dnf.motion-field files that hold a trained one with its codes.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "common/io/h5.hpp"
+#include "common/nn/field_config.hpp"
+
+namespace dnf::nn {
+
+// y = x W^T + b with W = g * v / ||v_row|| (weight normalisation, one g per output).
+// Parameters: weight_v (out, in), weight_g (out), bias (out); initialised like torch's
+// Linear followed by torch.nn.utils.weight_norm (g = ||v_row||, so W starts equal to v).
+class WeightNormLinearImpl : public torch::nn::Module {
+ public:
+  WeightNormLinearImpl(int64_t in, int64_t out);
+  torch::Tensor weight() const;  // the folded W (out, in)
+  torch::Tensor forward(const torch::Tensor& x) { return torch::nn::functional::linear(x, weight(), bias); }
+  torch::Tensor weight_v, weight_g, bias;
+};
+TORCH_MODULE(WeightNormLinear);
+
+// Children "layer0" .. "layer<depth>" (the HDF5 keys under network/): hidden layers are
+// WeightNormLinear (or Linear when weight_norm is off), the output layer a Linear.
+class FieldMLPImpl : public torch::nn::Module {
+ public:
+  explicit FieldMLPImpl(const FieldConfig& config);
+
+  // Grouped evaluation: `code` (B, G, C) instance codes, `enc` (B, P, E) encoded points shared
+  // by the G instances of a row (motion: G frames of one sequence; shape: G = 1).
+  // Returns (B, G, P, output_dim). The code's share of the layers that see it is computed once
+  // per instance, not once per point.
+  torch::Tensor forward(const torch::Tensor& code, const torch::Tensor& enc);
+  // Plain evaluation: input (N, C + E) = [codes, encoding] -> (N, output_dim).
+  torch::Tensor forward_flat(const torch::Tensor& input);
+
+  const FieldConfig& config() const { return config_; }
+  // Layer l's weight with weight norm folded in (out, in), and its bias.
+  torch::Tensor weight(int64_t l) const;
+  torch::Tensor bias(int64_t l) const;
+
+ private:
+  torch::Tensor apply_output(const torch::Tensor& y) const;
+  FieldConfig config_;
+  std::vector<WeightNormLinear> wn_;    // hidden layers when weight_norm
+  std::vector<torch::nn::Linear> lin_;  // hidden layers without weight norm, and the output layer
+};
+TORCH_MODULE(FieldMLP);
+
+// A trained field as stored in a dnf.shape-field / dnf.motion-field file.
+struct Field {
+  FieldConfig config;
+  FieldMLP net{nullptr};
+  torch::Tensor codes;         // shape: (I, Ls); motion: (I, F, Lm)
+  torch::Tensor shape_codes;   // motion only: (I, Ls)
+  std::vector<std::string> names;  // (I) sequence names
+  std::vector<float> loss;     // per epoch
+};
+
+inline const char* field_format(const std::string& kind) {
+  return kind == "motion" ? "dnf.motion-field" : "dnf.shape-field";
+}
+
+// Writes the field's datasets and the `network` attribute into `w` (the caller commits).
+void write_field(h5::Writer& w, const Field& f);
+// Reads and checks a field file of the given kind ("shape" | "motion"); InputError on any
+// missing dataset, wrong shape or a file of another format.
+Field read_field(const std::string& path, const std::string& kind);
+
+}  // namespace dnf::nn

@@ -1,0 +1,111 @@
+// fit-shape: the shape auto-decoder of SPEC 2 (codes + encoding -> tanh SDF) fitted to
+// dnf.sdf-samples files, or new codes against a frozen shape field.
+#include <cmath>
+
+#include "common/cli/program.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/error.hpp"
+#include "common/nn/device.hpp"
+#include "common/nn/encoding.hpp"
+#include "common/nn/fit_common.hpp"
+
+namespace dnf::nn {
+
+namespace {
+struct SdfSet {
+  std::string name;
+  torch::Tensor points;  // (N, 3)
+  torch::Tensor sdf;     // (N)
+};
+
+SdfSet read_sdf_samples(const std::string& path) {
+  h5::Reader r(path);
+  r.expect_format("dnf.sdf-samples", 1);
+  SdfSet s;
+  s.name = detail::sequence_name(r);
+  auto pts = r.read_f32("points", {-1, 3});
+  const int64_t n = pts.dim(0);
+  if (n < 1) throw InputError("no samples in dataset points", path);
+  auto sdf = r.read_f32("sdf", {n});
+  detail::check_finite(pts.data, path + ": points");
+  detail::check_finite(sdf.data, path + ": sdf");
+  s.points = torch::from_blob(pts.data.data(), {n, 3}, torch::kFloat32).clone();
+  s.sdf = torch::from_blob(sdf.data.data(), {n}, torch::kFloat32).clone();
+  return s;
+}
+}  // namespace
+
+FitReport fit_shape(const FitJob& job) {
+  if (job.inputs.empty()) throw UsageError("no SDF-samples inputs");
+  io::check_output_path(job.output, job.force);
+  configure_threads(job.threads);
+  const torch::Device device = select_device(job.device);
+  const FitSettings& s = job.settings;
+
+  std::vector<SdfSet> sets;
+  Field f;
+  for (const auto& p : job.inputs) {
+    sets.push_back(read_sdf_samples(p));
+    f.names.push_back(sets.back().name);
+  }
+  detail::check_unique_names(f.names, job.inputs);
+  const int64_t I = static_cast<int64_t>(sets.size());
+
+  if (job.codes_only) {
+    if (job.field.empty()) throw UsageError("--codes-only needs --field SHAPE-FIELD.h5");
+    Field base = read_field(job.field, "shape");
+    f.config = base.config;
+    f.net = base.net;
+  } else {
+    f.config.kind = "shape";
+    f.config.code_dims = {s.code_dim};
+    f.config.frequencies = s.frequencies;
+    f.config.width = s.width;
+    f.config.depth = s.depth;
+    f.config.skip_layer = s.skip_layer;
+    f.config.output_dim = 1;
+    f.config.output = "tanh";
+    f.config.weight_norm = true;
+    f.config.validate("shape_field settings");
+    torch::manual_seed(job.seed);
+    f.net = FieldMLP(f.config);
+  }
+  const int64_t L = f.config.code_dims[0];
+  f.net->to(device);
+  f.codes = detail::random_normal({I, L}, 1.0 / L, job.seed, job.codes_only ? 2 : 1).to(device);
+
+  std::vector<torch::Tensor> points, sdfs;
+  for (auto& set : sets) {
+    points.push_back(set.points.to(device));
+    sdfs.push_back(set.sdf.to(device));
+  }
+  const int64_t P = s.points_per_sequence;
+  const double clamp = s.clamp;
+  const int64_t F = f.config.frequencies;
+
+  detail::TrainSpec spec;
+  spec.job = &job;
+  spec.field = &f;
+  spec.format = field_format("shape");
+  spec.instances = I;
+  spec.evals_per_sequence = P;
+  spec.loss = [&](const torch::Tensor& seqs, int64_t epoch, std::mt19937_64& rng) {
+    const torch::Tensor seqs_cpu = seqs.cpu();
+    const int64_t* id = seqs_cpu.data_ptr<int64_t>();
+    std::vector<torch::Tensor> x, y;
+    for (int64_t i = 0; i < seqs_cpu.numel(); ++i) {
+      const torch::Tensor idx = detail::draw_indices(points[id[i]].size(0), P, rng).to(device);
+      x.push_back(points[id[i]].index_select(0, idx));
+      y.push_back(sdfs[id[i]].index_select(0, idx));
+    }
+    const torch::Tensor xs = torch::stack(x), ys = torch::stack(y);  // (B, P, 3), (B, P)
+    const torch::Tensor z = f.codes.index_select(0, seqs);           // (B, L)
+    const torch::Tensor pred = f.net->forward(z.unsqueeze(1), positional_encoding(xs, F)).reshape_as(ys);
+    const torch::Tensor data = (pred.clamp(-clamp, clamp) - ys.clamp(-clamp, clamp)).abs().mean();
+    const torch::Tensor reg = z.pow(2).sum(1).mean() * (s.reg_weight(epoch) / static_cast<double>(L));
+    return data + reg;
+  };
+  return detail::train(spec, device);
+}
+
+}  // namespace dnf::nn
