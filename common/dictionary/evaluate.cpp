@@ -1,0 +1,128 @@
+// Dictionary files evaluated through plain float arrays (see evaluate.hpp).
+#include "common/dictionary/evaluate.hpp"
+
+#include <algorithm>
+
+#include "common/dictionary/dictionary_file.hpp"
+#include "common/dictionary/network.hpp"
+#include "common/io/error.hpp"
+#include "common/nn/device.hpp"
+
+namespace dnf::dictionary {
+
+struct Dictionary::Impl {
+  DictionaryFile file;
+  EvalPath path = EvalPath::kAuto;
+  int64_t chunk = 65536;
+  int64_t evaluated = 0;
+  // Composed weights of the last (codes, coefficients) seen.
+  std::vector<float> cached_key;
+  std::vector<torch::Tensor> cached_w;
+
+  torch::Tensor run(const std::vector<float>& codes, const float* coeffs, const float* points, int64_t n) {
+    torch::NoGradGuard no_grad;
+    DictionaryNetwork& net = file.net;
+    const torch::Tensor c = torch::from_blob(const_cast<float*>(codes.data()), {1, (int64_t)codes.size()}).clone();
+    const torch::Tensor q = torch::from_blob(const_cast<float*>(coeffs), {1, net->coeff_dim()}).clone();
+    const torch::Tensor x = torch::from_blob(const_cast<float*>(points), {1, n, 3});
+    const int64_t out_dim = net->config().output_dim;
+    torch::Tensor out = torch::empty({n, out_dim});
+    EvalPath p = path;
+    if (p == EvalPath::kAuto)
+      p = choose_path(layer_shapes(net->config()), net->ranks(), net->r(), n);
+    if (p == EvalPath::kComposed) {
+      std::vector<float> key(codes);
+      key.insert(key.end(), coeffs, coeffs + net->coeff_dim());
+      if (key != cached_key || cached_w.empty()) {
+        cached_w = net->compose_all(q);
+        cached_key = std::move(key);
+      }
+    }
+    for (int64_t s = 0; s < n; s += chunk) {
+      const int64_t m = std::min(chunk, n - s);
+      const torch::Tensor xs = x.narrow(1, s, m);
+      const torch::Tensor y = p == EvalPath::kComposed ? net->forward_composed(c, cached_w, xs)
+                                                       : net->forward(c, q, xs, EvalPath::kFactorised);
+      out.narrow(0, s, m).copy_(y[0]);
+    }
+    evaluated += n;
+    return out;
+  }
+};
+
+Dictionary::Dictionary(const std::string& path) : impl_(std::make_unique<Impl>(Impl{read_dictionary_file(path)})) {}
+Dictionary::~Dictionary() = default;
+Dictionary::Dictionary(Dictionary&&) noexcept = default;
+Dictionary& Dictionary::operator=(Dictionary&&) noexcept = default;
+
+const std::string& Dictionary::path() const { return impl_->file.path; }
+const std::string& Dictionary::kind() const { return impl_->file.config.kind; }
+const FieldConfig& Dictionary::network() const { return impl_->file.config; }
+int64_t Dictionary::k() const { return impl_->file.k; }
+int64_t Dictionary::r() const { return impl_->file.r; }
+const std::vector<TokenPiece>& Dictionary::token_layout() const { return impl_->file.layout; }
+int64_t Dictionary::feature_dim() const { return dictionary::feature_dim(impl_->file.layout); }
+int64_t Dictionary::code_dim() const { return impl_->file.config.feature_code_dim(); }
+int64_t Dictionary::shape_code_dim() const { return impl_->file.config.code_dims.front(); }
+int64_t Dictionary::num_instances() const { return impl_->file.num_instances; }
+int64_t Dictionary::num_frames() const { return impl_->file.num_frames; }
+const std::vector<std::string>& Dictionary::names() const { return impl_->file.names; }
+
+std::vector<float> Dictionary::feature(int64_t instance, int64_t frame) const {
+  const auto& f = impl_->file;
+  if (instance < 0 || instance >= f.num_instances || frame < 0 || frame >= f.num_frames)
+    throw UsageError("instance " + std::to_string(instance) + " frame " + std::to_string(frame) +
+                     " is outside the dictionary's " + std::to_string(f.num_instances) + " x " +
+                     std::to_string(f.num_frames));
+  const int64_t D = feature_dim();
+  const float* p = f.features.data() + (instance * f.num_frames + frame) * D;
+  return std::vector<float>(p, p + D);
+}
+
+std::vector<float> Dictionary::shape_code(int64_t instance) const {
+  const auto& f = impl_->file;
+  if (f.config.kind != "motion") {
+    std::vector<float> feat = feature(instance);
+    return std::vector<float>(feat.begin(), feat.begin() + code_dim());
+  }
+  if (instance < 0 || instance >= f.num_instances) throw UsageError("instance out of range");
+  const int64_t Ls = shape_code_dim();
+  return std::vector<float>(f.shape_codes.begin() + instance * Ls, f.shape_codes.begin() + (instance + 1) * Ls);
+}
+
+std::vector<float> Dictionary::shape_sdf(const std::vector<float>& feature, const float* points, int64_t n) const {
+  if (kind() != "shape") throw UsageError("shape_sdf needs a shape dictionary (" + path() + " is " + kind() + ")");
+  if ((int64_t)feature.size() != feature_dim())
+    throw UsageError("shape feature has " + std::to_string(feature.size()) + " values, the dictionary expects " +
+                     std::to_string(feature_dim()));
+  if (n <= 0) return {};
+  const std::vector<float> codes(feature.begin(), feature.begin() + code_dim());
+  const torch::Tensor y = impl_->run(codes, feature.data() + code_dim(), points, n);
+  return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + n);
+}
+
+std::vector<float> Dictionary::motion_positions(const std::vector<float>& shape, const std::vector<float>& motion_feature,
+                                                const float* points, int64_t n) const {
+  if (kind() != "motion")
+    throw UsageError("motion_positions needs a motion dictionary (" + path() + " is " + kind() + ")");
+  const int64_t Ls = shape_code_dim();
+  if ((int64_t)shape.size() < Ls)
+    throw UsageError("shape code has " + std::to_string(shape.size()) + " values, the motion network needs " +
+                     std::to_string(Ls));
+  if ((int64_t)motion_feature.size() != feature_dim())
+    throw UsageError("motion feature has " + std::to_string(motion_feature.size()) +
+                     " values, the dictionary expects " + std::to_string(feature_dim()));
+  if (n <= 0) return {};
+  std::vector<float> codes(shape.begin(), shape.begin() + Ls);
+  codes.insert(codes.end(), motion_feature.begin(), motion_feature.begin() + code_dim());
+  const torch::Tensor y = impl_->run(codes, motion_feature.data() + code_dim(), points, n);
+  return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + 3 * n);
+}
+
+void Dictionary::set_path(EvalPath p) { impl_->path = p; }
+void Dictionary::set_chunk(int64_t points) { impl_->chunk = std::max<int64_t>(1, points); }
+int64_t Dictionary::points_evaluated() const { return impl_->evaluated; }
+
+void configure_evaluation_threads(int threads) { nn::configure_threads(threads); }
+
+}  // namespace dnf::dictionary

@@ -1,0 +1,293 @@
+// Dictionary network: SVD factorisation of a trained field, residual expansion and the two
+// evaluation paths (see network.hpp).
+#include "common/dictionary/network.hpp"
+
+#include <cmath>
+
+#include "common/io/error.hpp"
+
+namespace dnf::dictionary {
+
+torch::Tensor positional_encoding(const torch::Tensor& x, int64_t frequencies) {
+  std::vector<torch::Tensor> parts;
+  parts.reserve(1 + 2 * frequencies);
+  parts.push_back(M_PI * x);
+  double f = 1.0;
+  for (int64_t i = 0; i < frequencies; ++i, f *= 2.0) {
+    const torch::Tensor a = (f * M_PI) * x;
+    parts.push_back(torch::sin(a));
+    parts.push_back(torch::cos(a));
+  }
+  return torch::cat(parts, -1);
+}
+
+torch::Tensor fold_weight_norm(const torch::Tensor& v, const torch::Tensor& g) {
+  const torch::Tensor vd = v.to(torch::kFloat64);
+  const torch::Tensor gd = g.to(torch::kFloat64).reshape({-1, 1});
+  const torch::Tensor norm = vd.norm(2, {1}, /*keepdim=*/true);
+  return (gd * vd / norm).to(torch::kFloat32);
+}
+
+namespace {
+
+torch::Tensor to_tensor(const h5::Array<float>& a) {
+  std::vector<int64_t> shape(a.shape.begin(), a.shape.end());
+  return torch::from_blob(const_cast<float*>(a.data.data()), shape, torch::kFloat32).clone();
+}
+
+}  // namespace
+
+FieldWeights read_field_weights(const h5::Reader& r) {
+  FieldWeights f;
+  const std::string where = r.path();
+  if (!r.has_attr("", "network")) throw InputError("missing attribute network", where);
+  f.config = FieldConfig::from_json(r.attr("", "network"), where + ": network");
+  const auto shapes = layer_shapes(f.config);
+  for (size_t l = 0; l < shapes.size(); ++l) {
+    const std::string g = "network/layer" + std::to_string(l) + "/";
+    const int64_t out = shapes[l].out, in = shapes[l].in;
+    torch::Tensor w;
+    if (r.has(g + "weight_v")) {
+      const torch::Tensor v = to_tensor(r.read_f32(g + "weight_v", {out, in}));
+      const h5::Array<float> ga = r.read_f32(g + "weight_g");
+      if (ga.size() != out) throw InputError("weight_g has " + std::to_string(ga.size()) + " values, expected " +
+                                                 std::to_string(out), where + ": " + g + "weight_g");
+      w = fold_weight_norm(v, to_tensor(ga).reshape({out}));
+    } else {
+      w = to_tensor(r.read_f32(g + "weight", {out, in}));
+    }
+    torch::Tensor b = to_tensor(r.read_f32(g + "bias", {out}));
+    if (!torch::isfinite(w).all().item<bool>() || !torch::isfinite(b).all().item<bool>())
+      throw InputError("layer " + std::to_string(l) + " has non-finite weights", where + ": " + g);
+    f.weight.push_back(w);
+    f.bias.push_back(b);
+  }
+  return f;
+}
+
+namespace {
+
+torch::Tensor network_input(const FieldConfig& c, const torch::Tensor& codes, const torch::Tensor& x) {
+  const int64_t B = x.size(0), P = x.size(1);
+  return torch::cat({codes.unsqueeze(1).expand({B, P, codes.size(1)}), positional_encoding(x, c.frequencies)}, -1);
+}
+
+torch::Tensor output_of(const FieldConfig& c, const torch::Tensor& out, const torch::Tensor& x) {
+  return c.output == "tanh" ? torch::tanh(out) : x + out;
+}
+
+void check_inputs(const FieldConfig& c, const torch::Tensor& codes, const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 3 && x.size(2) == 3, "points must be (B, P, 3)");
+  TORCH_CHECK(codes.dim() == 2 && codes.size(0) == x.size(0) && codes.size(1) == c.code_total(),
+              "codes must be (B, ", c.code_total(), ")");
+}
+
+}  // namespace
+
+torch::Tensor field_forward(const FieldWeights& f, const torch::Tensor& codes, const torch::Tensor& x) {
+  const FieldConfig& c = f.config;
+  check_inputs(c, codes, x);
+  const torch::Tensor input = network_input(c, codes, x);
+  torch::Tensor h = input;
+  for (int64_t l = 0; l <= c.depth; ++l) {
+    if (c.skip_layer > 0 && l == c.skip_layer) h = torch::cat({h, input}, -1);
+    h = torch::matmul(h, f.weight[l].t()) + f.bias[l];
+    if (l < c.depth) h = torch::relu(h);
+  }
+  return output_of(c, h, x);
+}
+
+double path_cost(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
+                 int64_t points, EvalPath path) {
+  double cost = 0;
+  for (size_t l = 0; l < shapes.size(); ++l) {
+    const double out = shapes[l].out, in = shapes[l].in, kr = double(ranks[l] + r);
+    if (path == EvalPath::kComposed)
+      cost += out * in * kr + double(points) * out * in;
+    else
+      cost += double(points) * kr * (out + in);
+  }
+  return cost;
+}
+
+EvalPath choose_path(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
+                     int64_t points) {
+  return path_cost(shapes, ranks, r, points, EvalPath::kComposed) <
+                 path_cost(shapes, ranks, r, points, EvalPath::kFactorised)
+             ? EvalPath::kComposed
+             : EvalPath::kFactorised;
+}
+
+DictionaryLayerImpl::DictionaryLayerImpl(int64_t out_, int64_t in_, int64_t k_, int64_t r_)
+    : out(out_), in(in_), k(k_), r(r_) {
+  U = register_buffer("U", torch::zeros({out, k}));
+  Vt = register_buffer("Vt", torch::zeros({k, in}));
+  bias = register_buffer("bias", torch::zeros({out}));
+  Ru = register_parameter("Ru", torch::zeros({out, r}));
+  Rv = register_parameter("Rv", torch::zeros({r, in}));
+}
+
+torch::Tensor DictionaryLayerImpl::forward_factorised(const torch::Tensor& h, const torch::Tensor& sigma,
+                                                      const torch::Tensor& rho) {
+  // (B, P, k) scaled per instance, then back to out: (k + r)(out + in) per point.
+  torch::Tensor t = torch::matmul(h, Vt.t()) * torch::exp(sigma).unsqueeze(1);
+  torch::Tensor y = torch::matmul(t, U.t()) + bias;
+  if (r > 0) {
+    torch::Tensor s = torch::matmul(h, Rv.t()) * torch::exp(rho).unsqueeze(1);
+    y = y + torch::matmul(s, Ru.t());
+  }
+  return y;
+}
+
+torch::Tensor DictionaryLayerImpl::compose(const torch::Tensor& sigma, const torch::Tensor& rho) {
+  // (B, out, k) @ (k, in) -> (B, out, in)
+  torch::Tensor w = torch::matmul(U.unsqueeze(0) * torch::exp(sigma).unsqueeze(1), Vt);
+  if (r > 0) w = w + torch::matmul(Ru.unsqueeze(0) * torch::exp(rho).unsqueeze(1), Rv);
+  return w;
+}
+
+torch::Tensor DictionaryLayerImpl::forward_composed(const torch::Tensor& h, const torch::Tensor& w) {
+  return torch::baddbmm(bias.view({1, 1, out}), h, w.transpose(1, 2));
+}
+
+DictionaryNetworkImpl::DictionaryNetworkImpl(const FieldConfig& config, int64_t k, int64_t r)
+    : config_(config), k_(k), r_(r) {
+  if (k <= 0) throw UsageError("dictionary rank k must be positive");
+  if (r < 0) throw UsageError("residual rank r must not be negative");
+  ranks_ = kept_ranks(config_, k_);
+  make_layers();
+  energy_.assign(layers_.size(), 1.0);
+}
+
+void DictionaryNetworkImpl::make_layers() {
+  const auto shapes = layer_shapes(config_);
+  for (size_t l = 0; l < shapes.size(); ++l)
+    layers_.push_back(register_module("layer" + std::to_string(l),
+                                      DictionaryLayer(shapes[l].out, shapes[l].in, ranks_[l], r_)));
+}
+
+DictionaryNetworkImpl::DictionaryNetworkImpl(const FieldWeights& field, int64_t k, int64_t r, double residual_std)
+    : DictionaryNetworkImpl(field.config, k, r) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> init;
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    auto& L = *layers_[l];
+    // SVD in double: the full-rank round trip must reproduce the field to 1e-5.
+    const auto [u, s, vh] = torch::linalg_svd(field.weight[l].to(torch::kFloat64), /*full_matrices=*/false);
+    const int64_t kl = ranks_[l];
+    L.U.copy_(u.narrow(1, 0, kl));
+    L.Vt.copy_(vh.narrow(0, 0, kl));
+    L.bias.copy_(field.bias[l]);
+    const double total = (s * s).sum().item<double>();
+    const double kept = (s.narrow(0, 0, kl) * s.narrow(0, 0, kl)).sum().item<double>();
+    energy_[l] = total > 0 ? kept / total : 1.0;
+    if (residual_std > 0 && r_ > 0) {
+      L.Ru.normal_(0.0, residual_std);
+      L.Rv.normal_(0.0, residual_std);
+    }
+    init.push_back(torch::log(s.narrow(0, 0, kl).clamp_min(1e-30)).to(torch::kFloat32));
+    init.push_back(torch::zeros({r_}));
+  }
+  init_coeffs_ = torch::cat(init);
+}
+
+int64_t DictionaryNetworkImpl::coeff_dim() const {
+  int64_t d = 0;
+  for (int64_t kl : ranks_) d += kl + r_;
+  return d;
+}
+
+torch::Tensor DictionaryNetworkImpl::input_of(const torch::Tensor& codes, const torch::Tensor& x) const {
+  check_inputs(config_, codes, x);
+  return network_input(config_, codes, x);
+}
+
+torch::Tensor DictionaryNetworkImpl::finish(const torch::Tensor& out, const torch::Tensor& x) const {
+  return output_of(config_, out, x);
+}
+
+torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const torch::Tensor& coeffs,
+                                             const torch::Tensor& x, EvalPath path) {
+  TORCH_CHECK(coeffs.dim() == 2 && coeffs.size(0) == x.size(0) && coeffs.size(1) == coeff_dim(),
+              "coefficients must be (B, ", coeff_dim(), ")");
+  if (path == EvalPath::kAuto) path = choose_path(layer_shapes(config_), ranks_, r_, x.size(1));
+  if (path == EvalPath::kComposed) return forward_composed(codes, compose_all(coeffs), x);
+  const torch::Tensor input = input_of(codes, x);
+  torch::Tensor h = input;
+  int64_t off = 0;
+  for (int64_t l = 0; l <= config_.depth; ++l) {
+    if (config_.skip_layer > 0 && l == config_.skip_layer) h = torch::cat({h, input}, -1);
+    const int64_t kl = ranks_[l];
+    h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_));
+    off += kl + r_;
+    if (l < config_.depth) h = torch::relu(h);
+  }
+  return finish(h, x);
+}
+
+std::vector<torch::Tensor> DictionaryNetworkImpl::compose_all(const torch::Tensor& coeffs) {
+  std::vector<torch::Tensor> w;
+  int64_t off = 0;
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const int64_t kl = ranks_[l];
+    w.push_back(layers_[l]->compose(coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_)));
+    off += kl + r_;
+  }
+  return w;
+}
+
+torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes, const std::vector<torch::Tensor>& w,
+                                                      const torch::Tensor& x) {
+  const torch::Tensor input = input_of(codes, x);
+  torch::Tensor h = input;
+  for (int64_t l = 0; l <= config_.depth; ++l) {
+    if (config_.skip_layer > 0 && l == config_.skip_layer) h = torch::cat({h, input}, -1);
+    h = layers_[l]->forward_composed(h, w[l]);
+    if (l < config_.depth) h = torch::relu(h);
+  }
+  return finish(h, x);
+}
+
+namespace {
+
+void write_tensor(h5::Writer& w, const std::string& name, const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  h5::Shape shape(c.sizes().begin(), c.sizes().end());
+  w.write(name, c.data_ptr<float>(), shape);
+}
+
+}  // namespace
+
+void DictionaryNetworkImpl::write(h5::Writer& w) const {
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const std::string g = "dictionary/layer" + std::to_string(l) + "/";
+    const auto& L = *layers_[l];
+    write_tensor(w, g + "U", L.U);
+    write_tensor(w, g + "Vt", L.Vt);
+    write_tensor(w, g + "bias", L.bias);
+    write_tensor(w, g + "Ru", L.Ru);
+    write_tensor(w, g + "Rv", L.Rv);
+  }
+}
+
+void DictionaryNetworkImpl::read(const h5::Reader& r) {
+  torch::NoGradGuard no_grad;
+  for (size_t l = 0; l < layers_.size(); ++l) {
+    const std::string g = "dictionary/layer" + std::to_string(l) + "/";
+    auto& L = *layers_[l];
+    const auto load = [&](const std::string& name, torch::Tensor& t) {
+      const h5::Shape shape(t.sizes().begin(), t.sizes().end());
+      torch::Tensor v = to_tensor(r.read_f32(g + name, shape));
+      if (!torch::isfinite(v).all().item<bool>())
+        throw InputError("non-finite values", r.path() + ": " + g + name);
+      t.copy_(v);
+    };
+    load("U", L.U);
+    load("Vt", L.Vt);
+    load("bias", L.bias);
+    load("Ru", L.Ru);
+    load("Rv", L.Rv);
+  }
+}
+
+}  // namespace dnf::dictionary

@@ -1,0 +1,109 @@
+// The dictionary network (SPEC 4): every linear layer of a trained field factorised by SVD,
+// truncated to k_l components (U_l, V_l^T, bias frozen and shared), extended by a shared
+// trainable residual R^u_l R^v_l of rank r, and driven per instance by coefficient vectors
+// (sigma_l, rho_l) used through exp():
+//   y = U_l (e^sigma_l * V_l^T h) + b_l + R^u_l (e^rho_l * R^v_l h).
+#pragma once
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "common/dictionary/evaluate.hpp"
+#include "common/dictionary/layout.hpp"
+#include "common/io/h5.hpp"
+
+namespace dnf::dictionary {
+
+// (..., 3) -> (..., 3 + 6F): [pi x, then for f = 1, 2, 4, ..., 2^(F-1): sin(f pi x), cos(f pi x)].
+torch::Tensor positional_encoding(const torch::Tensor& x, int64_t frequencies);
+
+// A trained field with weight normalisation folded in: weight[l] (out, in), bias[l] (out).
+struct FieldWeights {
+  FieldConfig config;
+  std::vector<torch::Tensor> weight, bias;  // float32, CPU
+};
+
+// W = g * v / ||v_row|| (computed in double).
+torch::Tensor fold_weight_norm(const torch::Tensor& v, const torch::Tensor& g);
+// Reads `network` and network/layer<l>/{weight_v, weight_g | weight, bias} of a field file,
+// checking every shape against the recorded structure (InputError naming file and dataset).
+FieldWeights read_field_weights(const h5::Reader& r);
+
+// The code-only field itself: codes (B, C) = the network's code input ([z_s] or [z_s, z_m]),
+// x (B, P, 3) -> (B, P, output_dim) after tanh / offset.
+torch::Tensor field_forward(const FieldWeights& f, const torch::Tensor& codes, const torch::Tensor& x);
+
+// Multiply-adds per instance of one pass over P points through all layers.
+double path_cost(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
+                 int64_t points, EvalPath path);
+// The cheaper of the two for P points per instance (kAuto resolved).
+EvalPath choose_path(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
+                     int64_t points);
+
+class DictionaryLayerImpl : public torch::nn::Module {
+ public:
+  DictionaryLayerImpl(int64_t out, int64_t in, int64_t k, int64_t r);
+  // h (B, P, in), sigma (B, k), rho (B, r) -> (B, P, out).
+  torch::Tensor forward_factorised(const torch::Tensor& h, const torch::Tensor& sigma, const torch::Tensor& rho);
+  // The per-instance weight W_i = U diag(e^sigma) V^T + R^u diag(e^rho) R^v: (B, out, in).
+  torch::Tensor compose(const torch::Tensor& sigma, const torch::Tensor& rho);
+  // h (B, P, in), W (B, out, in) -> (B, P, out).
+  torch::Tensor forward_composed(const torch::Tensor& h, const torch::Tensor& w);
+
+  int64_t out, in, k, r;
+  torch::Tensor U, Vt, bias;  // buffers (frozen): (out, k), (k, in), (out)
+  torch::Tensor Ru, Rv;       // parameters (shared, trained): (out, r), (r, in)
+};
+TORCH_MODULE(DictionaryLayer);
+
+class DictionaryNetworkImpl : public torch::nn::Module {
+ public:
+  // Layers of the right shapes with zero weights (to be filled, e.g. from a file).
+  DictionaryNetworkImpl(const FieldConfig& config, int64_t k, int64_t r);
+  // From a trained field: SVD of every folded weight, truncation, residual init N(0, std^2)
+  // (std 0: an exactly zero residual). Also returns the initial coefficients through
+  // initial_coefficients(): sigma = log s (the fine-tune starts at the truncated field), rho = 0.
+  DictionaryNetworkImpl(const FieldWeights& field, int64_t k, int64_t r, double residual_std);
+
+  const FieldConfig& config() const { return config_; }
+  int64_t k() const { return k_; }
+  int64_t r() const { return r_; }
+  const std::vector<int64_t>& ranks() const { return ranks_; }
+  std::vector<TokenPiece> token_layout() const { return dnf::dictionary::token_layout(config_, k_, r_); }
+  int64_t coeff_dim() const;  // sum over layers of k_l + r
+  // (coeff_dim) [log s_0 (k_0), rho_0 = 0 (r) | ...]; only set by the field constructor.
+  const torch::Tensor& initial_coefficients() const { return init_coeffs_; }
+  // Per layer: fraction of sum(s^2) kept by the truncation (1 when built from a file).
+  const std::vector<double>& energy() const { return energy_; }
+  DictionaryLayer layer(size_t l) const { return layers_.at(l); }
+
+  // codes (B, C): the network's code input ([z_s] or [z_s, z_m]); coeffs (B, coeff_dim);
+  // x (B, P, 3) -> (B, P, output_dim) after tanh / offset.
+  torch::Tensor forward(const torch::Tensor& codes, const torch::Tensor& coeffs, const torch::Tensor& x,
+                        EvalPath path = EvalPath::kAuto);
+  // Composed weights of every layer for given coefficients (B, coeff_dim): (B, out_l, in_l) each.
+  std::vector<torch::Tensor> compose_all(const torch::Tensor& coeffs);
+  // Forward with weights from compose_all (the per-instance fast path, reused across chunks).
+  torch::Tensor forward_composed(const torch::Tensor& codes, const std::vector<torch::Tensor>& w,
+                                 const torch::Tensor& x);
+
+  // dictionary/layer<l>/{U, Vt, bias, Ru, Rv}.
+  void write(h5::Writer& w) const;
+  void read(const h5::Reader& r);
+
+ private:
+  void make_layers();
+  torch::Tensor input_of(const torch::Tensor& codes, const torch::Tensor& x) const;
+  torch::Tensor finish(const torch::Tensor& out, const torch::Tensor& x) const;
+
+  FieldConfig config_;
+  int64_t k_, r_;
+  std::vector<int64_t> ranks_;
+  std::vector<DictionaryLayer> layers_;
+  torch::Tensor init_coeffs_;
+  std::vector<double> energy_;
+};
+TORCH_MODULE(DictionaryNetwork);
+
+}  // namespace dnf::dictionary
