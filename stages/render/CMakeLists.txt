@@ -1,0 +1,1 @@
+dnf_program(render DEPS dnf_render dnf_geometry)

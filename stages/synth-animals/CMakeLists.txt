@@ -1,0 +1,1 @@
+dnf_program(synth-animals DEPS dnf_synth)
