@@ -1,0 +1,1 @@
+dnf_program(fit-motion DEPS dnf_nn)

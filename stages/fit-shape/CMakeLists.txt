@@ -1,0 +1,1 @@
+dnf_program(fit-shape DEPS dnf_nn)

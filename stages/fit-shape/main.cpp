@@ -1,0 +1,63 @@
+// fit-shape: train the shape field (shared MLP + one code per sequence) on SDF samples.
+#include "common/cli/preset.hpp"
+#include "common/cli/program.hpp"
+#include "common/nn/fit.hpp"
+
+int main(int argc, char** argv) {
+  dnf::cli::Program prog(
+      "fit-shape", "Fit the shape auto-decoder: one shared SDF network and a code per sequence (SPEC 2).",
+      "SDF-SAMPLES...: dnf.sdf-samples .h5 files (sdf-bake), one per sequence",
+      "a dnf.shape-field .h5 (network weights per layer, codes [I, L], names, per-epoch loss)",
+      "fit-shape --preset demo work/sdf/*.h5 -o work/shape-field.h5");
+  dnf::nn::FitJob job;
+  prog.app().add_option("inputs", job.inputs, "SDF-samples files")->required()->type_name("SDF-SAMPLES...");
+  prog.add_output("Shape field to write");
+  prog.add_force();
+  prog.add_seed(1);
+  prog.add_threads();
+  dnf::nn::add_device_option(prog, job.device);
+  dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  prog.app().add_flag("--codes-only", job.codes_only,
+                      "Fit only codes for these sequences against the frozen network of --field");
+  prog.app().add_option("--field", job.field, "Trained shape field (for --codes-only)")->type_name("PATH");
+  dnf::cli::PresetOptions opts(prog.app(), "shape_field");
+  for (const auto& [key, help] : std::vector<std::pair<std::string, std::string>>{
+           {"code_dim", "Shape code size L"},
+           {"width", "Hidden layer width"},
+           {"depth", "Hidden layers (depth + 1 linear layers)"},
+           {"skip_layer", "Layer whose input is [h, codes, encoding]"},
+           {"frequencies", "Positional-encoding frequencies F (3 + 6F values)"},
+           {"epochs", "Training epochs"},
+           {"batch_sequences", "Sequences per step"},
+           {"points_per_sequence", "SDF samples per sequence per step"},
+           {"lr_decoder", "Adam learning rate of the network"},
+           {"lr_codes", "Adam learning rate of the codes"},
+           {"lr_interval", "Epochs between learning-rate reductions"},
+           {"lr_factor", "Learning-rate reduction factor"},
+           {"clamp", "SDF clamp of the L1 loss"},
+           {"code_reg", "Code regularisation weight"},
+           {"code_reg_ramp", "Epochs over which the code regularisation ramps in"}})
+    opts.add(key, help);
+  return prog.run(argc, argv, [&] {
+    nlohmann::json config = opts.resolve();
+    job.settings = dnf::nn::FitSettings::from_json(config, "preset " + opts.preset_name() + ": shape_field");
+    const auto& c = prog.common();
+    job.output = c.output;
+    job.force = c.force;
+    job.seed = c.seed;
+    job.threads = c.threads;
+    job.quiet = c.quiet;
+    job.command = prog.command_line();
+    config["threads"] = c.threads;
+    config["codes_only"] = job.codes_only;
+    if (job.codes_only) config["field"] = job.field;
+    config["inputs"] = job.inputs.size();
+    job.config = config;
+    const auto rep = dnf::nn::fit_shape(job);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%lld sequences, %lld epochs, final loss %.5f, %.1fs, %.3g points/s",
+                  static_cast<long long>(job.inputs.size()), static_cast<long long>(rep.epochs), rep.final_loss,
+                  rep.seconds, rep.points_per_second);
+    dnf::cli::info(buf);
+  });
+}
