@@ -1,0 +1,257 @@
+// The `evaluate` program's work (see evaluate.hpp).
+#include "common/metrics/evaluate.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "common/cli/program.hpp"
+#include "common/io/error.hpp"
+#include "common/io/mesh_io.hpp"
+#include "common/metrics/emd.hpp"
+#include "common/metrics/set_metrics.hpp"
+
+namespace dnf::metrics {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+std::vector<std::string> split_tabs(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == '\t') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+}  // namespace
+
+std::vector<SequenceEntry> list_sequences(const std::string& where, const std::string& split) {
+  std::vector<SequenceEntry> out;
+  std::error_code ec;
+  if (fs::is_directory(where, ec)) {
+    for (const auto& e : fs::directory_iterator(where, ec)) {
+      if (!e.is_regular_file()) continue;
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+      if (ext == ".anime") out.push_back({e.path().stem().string(), e.path().string()});
+    }
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.path < b.path; });
+    if (out.empty()) throw InputError("no .anime files in folder", where);
+    return out;
+  }
+  std::ifstream in(where);
+  if (!in) throw InputError("no such folder or manifest", where);
+  std::string line;
+  if (!std::getline(in, line)) throw InputError("empty manifest", where);
+  const auto header = split_tabs(line);
+  int file_col = -1, split_col = -1, name_col = -1;
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "file") file_col = static_cast<int>(i);
+    if (header[i] == "split") split_col = static_cast<int>(i);
+    if (header[i] == "name") name_col = static_cast<int>(i);
+  }
+  if (file_col < 0)
+    throw InputError("manifest has no 'file' column in its tab-separated header", where,
+                     "the first line must name the columns, e.g. 'name<TAB>file<TAB>split'");
+  const fs::path base = fs::path(where).parent_path();
+  int64_t lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r") continue;
+    const auto cols = split_tabs(line);
+    if (static_cast<int>(cols.size()) <= std::max({file_col, split_col, name_col}))
+      throw InputError("manifest line " + std::to_string(lineno) + " has too few columns", where);
+    if (!split.empty() && split_col >= 0 && cols[split_col] != split) continue;
+    fs::path p = cols[file_col];
+    if (p.is_relative()) p = base / p;
+    out.push_back({name_col >= 0 ? cols[name_col] : p.stem().string(), p.string()});
+  }
+  if (out.empty())
+    throw InputError(split.empty() ? "manifest lists no files" : "manifest lists no files of split '" + split + "'",
+                     where);
+  return out;
+}
+
+PreparedSet prepare_set(const std::vector<MeshSequence>& seqs, const std::vector<std::string>& names,
+                        const std::vector<std::string>& paths, const EvaluateOptions& opt) {
+  PreparedSet s;
+  s.names = names;
+  s.paths = paths;
+  if (seqs.empty()) return s;
+  int64_t frames = opt.frames;
+  if (frames <= 0) {
+    frames = seqs[0].num_frames;
+    for (size_t i = 0; i < seqs.size(); ++i)
+      if (seqs[i].num_frames != frames)
+        throw InputError("has " + std::to_string(seqs[i].num_frames) + " frames but " + paths[0] + " has " +
+                             std::to_string(frames),
+                         paths[i], "pass --frames N to compare the first N frames");
+  }
+  for (size_t i = 0; i < seqs.size(); ++i)
+    if (seqs[i].num_frames < frames)
+      throw InputError("has " + std::to_string(seqs[i].num_frames) + " frames, fewer than the " +
+                           std::to_string(frames) + " compared",
+                       paths[i]);
+  s.frames = frames;
+  s.clouds.resize(seqs.size());
+  s.packed.resize(seqs.size());
+  s.scales.resize(seqs.size());
+  for (size_t i = 0; i < seqs.size(); ++i) {
+    try {
+      s.clouds[i] = sample_sequence(seqs[i], opt.points, mix_seed(opt.seed, content_hash(seqs[i])), frames);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(e.what(), paths[i]);
+    }
+    s.scales[i] = normalize_sequence(s.clouds[i]).scale;
+    s.packed[i] = pack(s.clouds[i]);
+  }
+  return s;
+}
+
+PreparedSet load_set(const std::vector<SequenceEntry>& entries, const EvaluateOptions& opt, const std::string& label) {
+  std::vector<MeshSequence> seqs;
+  std::vector<std::string> names, paths;
+  for (const auto& e : entries) {
+    MeshSequence s = io::read_sequence(e.path);
+    validate(s, e.path);
+    if (s.faces.empty()) throw InputError("sequence has no triangles", e.path);
+    seqs.push_back(std::move(s));
+    names.push_back(e.name);
+    paths.push_back(e.path);
+  }
+  cli::info("evaluate: " + label + ": " + std::to_string(seqs.size()) + " sequences");
+  return prepare_set(seqs, names, paths, opt);
+}
+
+namespace {
+DistanceMatrix chamfer_matrix(const PreparedSet& a, const PreparedSet& b, bool symmetric, const std::string& what) {
+  const double t0 = cli::now_seconds();
+  auto m = pairwise(
+      static_cast<int64_t>(a.size()), static_cast<int64_t>(b.size()),
+      [&](int64_t i, int64_t j) { return sequence_chamfer(a.packed[i], b.packed[j]); }, symmetric);
+  cli::info("evaluate: chamfer " + what + ": " + std::to_string(m.rows) + " x " + std::to_string(m.cols) + " in " +
+            std::to_string(cli::now_seconds() - t0) + " s");
+  return m;
+}
+
+DistanceMatrix emd_matrix(const PreparedSet& a, const PreparedSet& b, bool symmetric, double eps) {
+  return pairwise(
+      static_cast<int64_t>(a.size()), static_cast<int64_t>(b.size()),
+      [&](int64_t i, int64_t j) { return sequence_emd(a.clouds[i], b.clouds[j], eps); }, symmetric);
+}
+
+void add_metrics(json& out, const std::string& suffix, const DistanceMatrix& sr, const DistanceMatrix& rr,
+                 const DistanceMatrix& ss, MmdCov* keep) {
+  const MmdCov mc = mmd_cov(sr);
+  const OneNna nna = one_nna(rr, ss, sr);
+  out["MMD-" + suffix] = mc.mmd;
+  out["COV-" + suffix] = mc.cov;
+  out["1-NNA-" + suffix] = nna.accuracy;
+  out["details"][suffix] = {{"covered_references", mc.covered},
+                            {"1-NNA_accuracy_reference", nna.accuracy_reference},
+                            {"1-NNA_accuracy_sample", nna.accuracy_sample},
+                            {"1-NNA_tied_items", nna.tied_items}};
+  out["reported"]["MMD-" + suffix + " x 1e3"] = mc.mmd * 1e3;
+  out["reported"]["COV-" + suffix + " %"] = mc.cov * 100;
+  out["reported"]["1-NNA-" + suffix + " %"] = nna.accuracy * 100;
+  if (keep) *keep = mc;
+}
+}  // namespace
+
+json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const PreparedSet& train, const EvaluateOptions& opt) {
+  if (gen.size() == 0 || ref.size() == 0) throw InputError("nothing to compare", gen.size() ? "reference" : "generated");
+  if (gen.frames != ref.frames)
+    throw InputError("generated sequences have " + std::to_string(gen.frames) + " frames, references " +
+                         std::to_string(ref.frames),
+                     gen.paths[0], "pass --frames N to compare the first N frames");
+  const double t0 = cli::now_seconds();
+  json out;
+  out["points"] = opt.points;
+  out["frames"] = gen.frames;
+  out["seed"] = opt.seed;
+  out["counts"] = {{"generated", gen.size()}, {"reference", ref.size()}, {"train", train.size()}};
+  out["distance"] = "frame-averaged squared-L2 Chamfer: mean_a min_b |a-b|^2 + mean_b min_a |a-b|^2";
+  out["normalization"] = {{"center", "each frame at the mean of its sampled points"},
+                          {"scale", "one factor per sequence: the largest |coordinate| over all frames becomes 0.95"},
+                          {"target", 0.95},
+                          {"sampling", "area-weighted, per frame; seed = mix(seed, content hash of the sequence)"}};
+  out["ties"] = "COV: lowest-index reference; 1-NNA: tied nearest neighbours count as the fraction sharing the "
+                "item's label";
+
+  const DistanceMatrix sr = chamfer_matrix(gen, ref, false, "generated x reference");
+  const DistanceMatrix rr = chamfer_matrix(ref, ref, true, "reference x reference");
+  const DistanceMatrix ss = chamfer_matrix(gen, gen, true, "generated x generated");
+  MmdCov cd;
+  add_metrics(out, "CD", sr, rr, ss, &cd);
+  if (opt.emd) {
+    if (gen.clouds[0].points != ref.clouds[0].points) throw InputError("EMD needs equal point counts", "--points");
+    cli::info("evaluate: EMD (auction, epsilon " + std::to_string(opt.emd_epsilon) + ")");
+    const DistanceMatrix esr = emd_matrix(gen, ref, false, opt.emd_epsilon);
+    const DistanceMatrix err = emd_matrix(ref, ref, true, opt.emd_epsilon);
+    const DistanceMatrix ess = emd_matrix(gen, gen, true, opt.emd_epsilon);
+    add_metrics(out, "EMD", esr, err, ess, nullptr);
+    out["emd"] = {{"definition", "mean Euclidean distance of the best one-to-one matching, frame-averaged"},
+                  {"solver", "auction with epsilon scaling"},
+                  {"epsilon", opt.emd_epsilon}};
+  }
+
+  // Copy report: each sample's nearest training sequence, judged against how near held-out
+  // references come to the training set.
+  DistanceMatrix st, rt;
+  double threshold = 0;
+  int64_t copies = 0, nearer_train = 0;
+  if (train.size() > 0) {
+    if (train.frames != gen.frames)
+      throw InputError("training sequences have " + std::to_string(train.frames) + " frames, generated " +
+                           std::to_string(gen.frames),
+                       train.paths[0], "pass --frames N");
+    st = chamfer_matrix(gen, train, false, "generated x train");
+    rt = chamfer_matrix(ref, train, false, "reference x train");
+    threshold = std::numeric_limits<double>::infinity();
+    for (int64_t r = 0; r < rt.rows; ++r)
+      for (int64_t t = 0; t < rt.cols; ++t) threshold = std::min(threshold, rt(r, t));
+  }
+  json per = json::array();
+  for (size_t i = 0; i < gen.size(); ++i) {
+    json e = {{"name", gen.names[i]},
+              {"file", gen.paths[i]},
+              {"scale", gen.scales[i]},
+              {"nearest_reference", ref.names[cd.nearest_reference[i]]},
+              {"nearest_reference_cd", cd.nearest_reference_distance[i]}};
+    if (train.size() > 0) {
+      int64_t best = 0;
+      for (int64_t t = 1; t < st.cols; ++t)
+        if (st(i, t) < st(i, best)) best = t;
+      const bool copy = st(i, best) < threshold;
+      copies += copy;
+      nearer_train += st(i, best) < cd.nearest_reference_distance[i];
+      e["nearest_train"] = train.names[best];
+      e["nearest_train_cd"] = st(i, best);
+      e["likely_copy"] = copy;
+    }
+    per.push_back(e);
+  }
+  out["per_sample"] = per;
+  json refs = json::array();
+  for (size_t j = 0; j < ref.size(); ++j) refs.push_back({{"name", ref.names[j]}, {"scale", ref.scales[j]}});
+  out["references"] = refs;
+  if (train.size() > 0)
+    out["copy_report"] = {{"threshold_cd", threshold},
+                          {"threshold", "smallest Chamfer distance from any reference to any training sequence"},
+                          {"likely_copies", copies},
+                          {"samples_nearer_to_train_than_to_reference", nearer_train}};
+  out["seconds"] = cli::now_seconds() - t0;
+  return out;
+}
+
+}  // namespace dnf::metrics

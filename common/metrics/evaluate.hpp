@@ -1,0 +1,56 @@
+// The `evaluate` program's work: read sets of mesh sequences (a folder of .anime files or a
+// manifest.tsv), sample and normalise them (SPEC 7), and compute MMD / COV / 1-NNA with the
+// Chamfer distance (and EMD on request), plus a nearest-training-sequence report.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/io/mesh.hpp"
+#include "common/metrics/chamfer.hpp"
+
+namespace dnf::metrics {
+
+struct SequenceEntry {
+  std::string name;  // file stem (or the manifest's `name` column)
+  std::string path;
+};
+// A folder: every *.anime in it (sorted by name). A file: a tab-separated manifest whose header
+// names a `file` column (paths relative to the manifest's folder) and optionally `split` and
+// `name`; rows whose split differs from `split` are skipped (when split is non-empty and the
+// manifest has the column). Throws InputError for a missing folder, bad manifest or empty set.
+std::vector<SequenceEntry> list_sequences(const std::string& dir_or_manifest, const std::string& split);
+
+// A set ready for the metrics: sampled, normalised and packed.
+struct PreparedSet {
+  std::vector<std::string> names, paths;
+  std::vector<SequenceCloud> clouds;   // normalised points (F, N, 3) per sequence
+  std::vector<PackedSequence> packed;  // the same, laid out for the Chamfer kernel
+  std::vector<double> scales;          // per-sequence normalisation scale
+  int64_t frames = 0;
+  size_t size() const { return names.size(); }
+};
+
+struct EvaluateOptions {
+  int64_t points = 2048;
+  int64_t frames = 0;  // 0: all frames (every sequence must have the same count)
+  uint64_t seed = 1;
+  bool emd = false;
+  double emd_epsilon = 1e-5;
+};
+
+// Samples every sequence with seed mix(seed, content hash): identical meshes get identical points
+// in any set. `frames` > 0 uses the first `frames` frames (a sequence with fewer is rejected).
+PreparedSet prepare_set(const std::vector<MeshSequence>& seqs, const std::vector<std::string>& names,
+                        const std::vector<std::string>& paths, const EvaluateOptions& opt);
+// Reads the files (InputError naming the file when one is bad), then prepare_set.
+PreparedSet load_set(const std::vector<SequenceEntry>& entries, const EvaluateOptions& opt, const std::string& label);
+
+// Everything `evaluate` writes except provenance: metrics, counts, settings, per-sample report.
+// `train` may be empty (no copy report).
+nlohmann::json evaluate_sets(const PreparedSet& generated, const PreparedSet& reference, const PreparedSet& train,
+                             const EvaluateOptions& opt);
+
+}  // namespace dnf::metrics
