@@ -1,0 +1,1 @@
+dnf_library(diffusion TORCH DEPS dnf_nn dnf_io dnf_cli)

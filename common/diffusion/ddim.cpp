@@ -1,0 +1,74 @@
+// DDIM (eta = 0) and sliding-window out-painting.
+#include "common/diffusion/ddim.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dnf::diffusion {
+
+torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev) {
+  const double ab = s.abar(t), ab_prev = s.abar(t_prev);
+  // eps written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the same as SPEC's form, better rounded.
+  auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
+  return std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
+}
+
+torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
+                          const std::vector<int64_t>& steps) {
+  if (steps.empty()) throw std::invalid_argument("DDIM needs at least one step");
+  torch::NoGradGuard no_grad;
+  torch::Tensor x = noise;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const int64_t t = steps[i];
+    const int64_t t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
+    x = ddim_step(s, x, net(x, t), t, t_prev);
+  }
+  return x;
+}
+
+torch::Tensor per_item_noise(std::vector<torch::Generator>& gens, const std::vector<int64_t>& item_shape) {
+  std::vector<torch::Tensor> parts;
+  parts.reserve(gens.size());
+  for (auto& g : gens) parts.push_back(torch::randn(item_shape, g, torch::kFloat));
+  return torch::stack(parts);
+}
+
+torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
+                              int64_t frames, int64_t context, const std::vector<int64_t>& steps,
+                              std::vector<torch::Generator>& gens, const OutpaintTrace* trace) {
+  if (frames < 1) throw std::invalid_argument("at least one frame is needed");
+  if (frames > window && (context < 0 || context >= window))
+    throw std::invalid_argument("the out-painting context must be in [0, window)");
+  if (steps.empty()) throw std::invalid_argument("DDIM needs at least one step");
+  torch::NoGradGuard no_grad;
+  // Pass 0: a whole window.
+  torch::Tensor x = per_item_noise(gens, {window, dim});
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const int64_t t = steps[i], t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
+    if (trace && trace->on_step) trace->on_step(0, t, x);
+    x = ddim_step(s, x, net(x, t), t, t_prev);
+  }
+  std::vector<torch::Tensor> out{x.slice(1, 0, std::min(window, frames))};
+  int64_t have = std::min(window, frames);
+  for (int pass = 1; have < frames; ++pass) {
+    const torch::Tensor all = torch::cat(out, 1);
+    const torch::Tensor ctx = all.slice(1, have - context, have);  // (B, c, D), clean
+    if (trace && trace->on_pass) trace->on_pass(pass, have, ctx);
+    const int64_t fresh = window - context;
+    torch::Tensor w = torch::cat({ctx, per_item_noise(gens, {fresh, dim})}, 1);
+    for (size_t i = 0; i < steps.size(); ++i) {
+      const int64_t t = steps[i], t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
+      // Context slots = the context noised to this step, with fresh noise every step.
+      const torch::Tensor ctx_t = s.q_sample(ctx, t, per_item_noise(gens, {context, dim}));
+      w = torch::cat({ctx_t, w.slice(1, context, window)}, 1);
+      if (trace && trace->on_step) trace->on_step(pass, t, w);
+      w = ddim_step(s, w, net(w, t), t, t_prev);
+    }
+    const int64_t keep = std::min(fresh, frames - have);
+    out.push_back(w.slice(1, context, context + keep));
+    have += keep;
+  }
+  return torch::cat(out, 1);
+}
+
+}  // namespace dnf::diffusion

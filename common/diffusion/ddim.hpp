@@ -1,0 +1,47 @@
+// Deterministic DDIM sampling (eta = 0, SPEC 6) over any descending subset of the diffusion
+// steps, and the sliding-window out-painting that makes motion windows longer than the model's.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "common/diffusion/schedule.hpp"
+
+namespace dnf::diffusion {
+
+// The network: given x_t (B, ...) at step t (same for the whole batch), returns predicted x0.
+using Denoiser = std::function<torch::Tensor(const torch::Tensor& x_t, int64_t t)>;
+
+// One DDIM step from t to t_prev (t_prev = -1: the clean end point) given the prediction x0:
+// eps = (x_t / sqrt(abar_t) - x0) / sqrt(1/abar_t - 1); x_prev = sqrt(abar_prev) x0 + sqrt(1 - abar_prev) eps.
+torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev);
+
+// Walks `steps` (descending, as Schedule::strided) from x_T = `noise` to x0.
+torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
+                          const std::vector<int64_t>& steps);
+
+// Draws noise of `item_shape` for each of `count` items from per-item generators, (count, ...).
+torch::Tensor per_item_noise(std::vector<torch::Generator>& gens, const std::vector<int64_t>& item_shape);
+
+// Observers for tests and diagnostics of the out-painting (all optional).
+struct OutpaintTrace {
+  // Once per pass after the first: pass index (1..), first new frame index, the clean context (B, c, D).
+  std::function<void(int pass, int64_t start, const torch::Tensor& context)> on_pass;
+  // Every denoising step of every pass: the window fed to the network (B, W, D) at step t.
+  std::function<void(int pass, int64_t t, const torch::Tensor& window)> on_step;
+};
+
+// Motion sequences of `frames` frames from a window model (W frames per call):
+// pass 0 samples a whole window by DDIM; each later pass keeps the last `context` frames,
+// starts [context, fresh noise], and at every step replaces the context slots with the context
+// noised to that step (fresh noise each time), denoises the whole window one step and keeps the
+// new slots; after the last step the new W - context frames are appended (the last pass may
+// keep fewer). net maps (B, W, D) windows; returns (B, frames, D). Noise comes from `gens`
+// (one generator per batch row, so an item's result does not depend on the batch).
+torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
+                              int64_t frames, int64_t context, const std::vector<int64_t>& steps,
+                              std::vector<torch::Generator>& gens, const OutpaintTrace* trace = nullptr);
+
+}  // namespace dnf::diffusion

@@ -1,0 +1,169 @@
+// Shape and motion diffusion transformers.
+#include "common/diffusion/transformer.hpp"
+
+#include <cmath>
+
+namespace dnf::diffusion {
+
+namespace F = torch::nn::functional;
+
+torch::Tensor timestep_token(const torch::Tensor& t) {
+  // In double: w_i t reaches 2^20 * 500, where float would lose the phase entirely.
+  auto td = t.to(torch::kDouble).reshape({-1, 1});
+  auto w = torch::pow(2.0, torch::linspace(0.0, 20.0, kTimeFrequencies, torch::kDouble)).to(t.device()).reshape({1, -1});
+  auto arg = td * w;
+  return torch::cat({torch::sin(arg), torch::cos(arg), td}, 1).to(torch::kFloat);
+}
+
+AttentionImpl::AttentionImpl(int64_t width, int64_t heads_, int64_t kv_dim) : heads(heads_) {
+  q = register_module("q", torch::nn::Linear(width, width));
+  k = register_module("k", torch::nn::Linear(kv_dim, width));
+  v = register_module("v", torch::nn::Linear(kv_dim, width));
+  out = register_module("out", torch::nn::Linear(width, width));
+}
+
+torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& ctx) {
+  const int64_t b = x.size(0), n = x.size(1), m = ctx.size(1), w = x.size(2), dh = w / heads;
+  auto qh = q(x).view({b, n, heads, dh}).transpose(1, 2);    // (B, H, N, dh)
+  auto kh = k(ctx).view({b, m, heads, dh}).transpose(1, 2);  // (B, H, M, dh)
+  auto vh = v(ctx).view({b, m, heads, dh}).transpose(1, 2);
+  auto att = torch::softmax(torch::matmul(qh, kh.transpose(-2, -1)) / std::sqrt(double(dh)), -1);
+  auto y = torch::matmul(att, vh).transpose(1, 2).reshape({b, n, w});
+  return out(y);
+}
+
+MlpImpl::MlpImpl(int64_t width) {
+  fc1 = register_module("fc1", torch::nn::Linear(width, 4 * width));
+  fc2 = register_module("fc2", torch::nn::Linear(4 * width, width));
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return fc2(F::gelu(fc1(x))); }
+
+static torch::nn::LayerNorm layer_norm(int64_t w) { return torch::nn::LayerNorm(torch::nn::LayerNormOptions({w})); }
+
+ShapeBlockImpl::ShapeBlockImpl(int64_t width, int64_t heads) {
+  norm1 = register_module("norm1", layer_norm(width));
+  attn = register_module("attn", Attention(width, heads, width));
+  norm2 = register_module("norm2", layer_norm(width));
+  mlp = register_module("mlp", Mlp(width));
+}
+
+torch::Tensor ShapeBlockImpl::forward(torch::Tensor x) {
+  auto h = norm1(x);
+  x = x + attn(h, h);
+  return x + mlp(norm2(x));
+}
+
+PieceProjectionImpl::PieceProjectionImpl(const TokenLayout& l, int64_t width) : layout(l) {
+  for (const auto& p : layout) proj->push_back(torch::nn::Linear(torch::nn::LinearOptions(p.length, width).bias(false)));
+  register_module("proj", proj);
+}
+
+torch::Tensor PieceProjectionImpl::forward(const torch::Tensor& f) {
+  std::vector<torch::Tensor> tokens;
+  int64_t at = 0;
+  for (size_t i = 0; i < layout.size(); ++i) {
+    tokens.push_back(proj[i]->as<torch::nn::Linear>()->forward(f.narrow(-1, at, layout[i].length)));
+    at += layout[i].length;
+  }
+  return torch::stack(tokens, -2);
+}
+
+PieceHeadsImpl::PieceHeadsImpl(const TokenLayout& layout, int64_t width) {
+  for (const auto& p : layout) head->push_back(torch::nn::Linear(width, p.length));
+  register_module("head", head);
+}
+
+torch::Tensor PieceHeadsImpl::forward(const torch::Tensor& tokens) {
+  std::vector<torch::Tensor> parts;
+  for (size_t i = 0; i < head->size(); ++i)
+    parts.push_back(head[i]->as<torch::nn::Linear>()->forward(tokens.select(-2, int64_t(i))));
+  return torch::cat(parts, -1);
+}
+
+ShapeTransformerImpl::ShapeTransformerImpl(const ShapeModelConfig& c) : config(c) {
+  const int64_t w = c.width, n = int64_t(c.layout.size()) + 1;
+  pieces = register_module("pieces", PieceProjection(c.layout, w));
+  time = register_module("time", torch::nn::Linear(torch::nn::LinearOptions(kTimeTokenSize, w).bias(false)));
+  norm_in = register_module("norm_in", layer_norm(w));
+  position = register_parameter("position", torch::randn({n, w}) * 0.02);
+  for (int64_t i = 0; i < c.blocks; ++i) blocks->push_back(ShapeBlock(w, c.heads));
+  register_module("blocks", blocks);
+  norm_out = register_module("norm_out", layer_norm(w));
+  heads = register_module("heads", PieceHeads(c.layout, w));
+}
+
+torch::Tensor ShapeTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t) {
+  auto tok = torch::cat({pieces(x_t), time(timestep_token(t)).unsqueeze(1)}, 1);  // (B, P+1, w)
+  auto x = norm_in(tok) + position;
+  for (const auto& b : *blocks) x = b->as<ShapeBlock>()->forward(x);
+  x = norm_out(x);
+  return heads(x.narrow(1, 0, int64_t(config.layout.size())));
+}
+
+MotionBlockImpl::MotionBlockImpl(int64_t width, int64_t heads, int64_t kv_dim) {
+  norm_spatial = register_module("norm_spatial", layer_norm(width));
+  spatial = register_module("spatial", Attention(width, heads, width));
+  norm_cross = register_module("norm_cross", layer_norm(width));
+  cross = register_module("cross", Attention(width, heads, kv_dim));
+  norm_temporal = register_module("norm_temporal", layer_norm(width));
+  temporal = register_module("temporal", Attention(width, heads, width));
+  norm_mlp = register_module("norm_mlp", layer_norm(width));
+  mlp = register_module("mlp", Mlp(width));
+}
+
+torch::Tensor MotionBlockImpl::forward(torch::Tensor x, const torch::Tensor& cond) {
+  const int64_t b = x.size(0), wf = x.size(1), n = x.size(2), w = x.size(3);
+  // Spatial: the N tokens of each frame.
+  auto h = norm_spatial(x).reshape({b * wf, n, w});
+  x = x + spatial(h, h).view({b, wf, n, w});
+  // Cross: every token of the window attends to the condition.
+  h = norm_cross(x).reshape({b, wf * n, w});
+  x = x + cross(h, cond).view({b, wf, n, w});
+  // Temporal: the W frames at each token position.
+  h = norm_temporal(x).transpose(1, 2).reshape({b * n, wf, w});
+  x = x + temporal(h, h).view({b, n, wf, w}).transpose(1, 2);
+  return x + mlp(norm_mlp(x));
+}
+
+MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : config(c) {
+  const int64_t w = c.width, n = int64_t(c.layout.size()) + 1;
+  const bool tokens = c.condition == "tokens";
+  pieces = register_module("pieces", PieceProjection(c.layout, w));
+  time = register_module("time", torch::nn::Linear(torch::nn::LinearOptions(kTimeTokenSize, w).bias(false)));
+  norm_in = register_module("norm_in", layer_norm(w));
+  position = register_parameter("position", torch::randn({n, w}) * 0.02);
+  frame = register_parameter("frame", torch::randn({c.window, w}) * 0.02);
+  if (tokens) {
+    condition_pieces = register_module("condition_pieces", PieceProjection(c.shape_layout, w));
+    norm_condition = register_module("norm_condition", layer_norm(w));
+    condition_position = register_parameter("condition_position", torch::randn({int64_t(c.shape_layout.size()), w}) * 0.02);
+  }
+  const int64_t kv = tokens ? w : c.condition_dim();
+  for (int64_t i = 0; i < c.blocks; ++i) blocks->push_back(MotionBlock(w, c.heads, kv));
+  register_module("blocks", blocks);
+  norm_out = register_module("norm_out", layer_norm(w));
+  heads = register_module("heads", PieceHeads(c.layout, w));
+}
+
+torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,
+                                             const torch::Tensor& condition) {
+  const int64_t b = x_t.size(0), wf = x_t.size(1), w = config.width;
+  auto tt = time(timestep_token(t)).view({b, 1, 1, w}).expand({b, wf, 1, w});
+  auto tok = torch::cat({pieces(x_t), tt}, 2);  // (B, W, P+1, w)
+  auto x = norm_in(tok) + position + frame.narrow(0, 0, wf).unsqueeze(1);
+  torch::Tensor cond;
+  if (config.condition == "tokens") cond = norm_condition(condition_pieces(condition)) + condition_position;  // (B, Ps, w)
+  else cond = condition.narrow(1, 0, config.condition_dim()).unsqueeze(1);  // (B, 1, Ls): the shape code
+  for (const auto& blk : *blocks) x = blk->as<MotionBlock>()->forward(x, cond);
+  x = norm_out(x);
+  return heads(x.narrow(2, 0, int64_t(config.layout.size())));
+}
+
+int64_t parameter_count(const torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace dnf::diffusion
