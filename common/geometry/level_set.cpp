@@ -1,0 +1,57 @@
+// Narrow-band level sets (see level_set.hpp).
+#include "common/geometry/level_set.hpp"
+
+#include <cmath>
+
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tree/LeafManager.h>
+
+#include "common/io/error.hpp"
+
+namespace dnf::geometry {
+
+openvdb::math::Transform::Ptr unit_box_transform(int resolution) {
+  const double h = 2.0 / resolution;
+  auto xform = openvdb::math::Transform::createLinearTransform(h);
+  xform->postTranslate(openvdb::Vec3d(-1.0 + 0.5 * h));
+  return xform;
+}
+
+openvdb::FloatGrid::Ptr bake_level_set(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces,
+                                       const MeshDistance& distance, const WindingNumber& winding, int resolution,
+                                       double band) {
+  static const bool once = [] {
+    openvdb::initialize();
+    return true;
+  }();
+  (void)once;
+  if (resolution < 2) throw UsageError("--resolution must be at least 2 (got " + std::to_string(resolution) + ")");
+  if (!(band > 0)) throw UsageError("--band must be positive");
+  const auto xform = unit_box_transform(resolution);
+  const double h = 2.0 / resolution;
+  std::vector<openvdb::Vec3s> points(static_cast<size_t>(num_vertices));
+  for (int64_t v = 0; v < num_vertices; ++v) points[v] = {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
+  std::vector<openvdb::Vec3I> tris(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i)
+    tris[i] = openvdb::Vec3I(static_cast<uint32_t>(faces[i][0]), static_cast<uint32_t>(faces[i][1]),
+                             static_cast<uint32_t>(faces[i][2]));
+  const float width_voxels = static_cast<float>(std::ceil(band / h) + 1.0);
+  auto grid = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*xform, points, tris, std::vector<openvdb::Vec4I>(), width_voxels);
+  // Exact distance and winding-number sign at every active voxel's centre.
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
+  leaves.foreach([&](openvdb::FloatTree::LeafNodeType& leaf, size_t) {
+    for (auto it = leaf.beginValueOn(); it; ++it) {
+      const openvdb::Vec3d w = xform->indexToWorld(it.getCoord());
+      const std::array<double, 3> p{w.x(), w.y(), w.z()};
+      const double d = distance.distance(p);
+      it.setValue(static_cast<float>(winding(p) > 0.5 ? -d : d));
+    }
+  });
+  openvdb::tools::signedFloodFill(grid->tree());
+  grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  grid->setName("sdf");
+  return grid;
+}
+
+}  // namespace dnf::geometry

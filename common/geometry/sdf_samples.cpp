@@ -1,0 +1,116 @@
+// Uniform and near-surface signed-distance samples (see sdf_samples.hpp).
+#include "common/geometry/sdf_samples.hpp"
+
+#include <atomic>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "common/geometry/random.hpp"
+#include "common/geometry/sampling.hpp"
+#include "common/io/error.hpp"
+
+namespace dnf::geometry {
+
+SignedDistance::SignedDistance(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces)
+    : distance_(positions, num_vertices, faces), winding_(positions, num_vertices, faces) {}
+
+double SignedDistance::operator()(const std::array<double, 3>& p) const {
+  const double d = distance_.distance(p);
+  return winding_(p) > 0.5 ? -d : d;
+}
+
+SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces,
+                      const SignedDistance& sd, const SdfSampling& opts, uint64_t seed, const std::string& where,
+                      const ProgressFn& progress) {
+  if (opts.uniform < 0 || opts.near < 0) throw UsageError("sample counts must not be negative");
+  if (!(opts.near_dist > 0) || !std::isfinite(opts.near_dist)) throw UsageError("--near-dist must be positive");
+  const AreaSampler sampler(positions, num_vertices, faces, where);
+  const int64_t n = opts.uniform + opts.near;
+  SdfSamples s;
+  s.points.resize(n * 3);
+  s.sdf.resize(n);
+  s.kind.resize(n);
+  // Chunks never straddle the two kinds, so each kind's points depend only on its own count.
+  const int64_t uniform_chunks = (opts.uniform + kSampleChunk - 1) / kSampleChunk;
+  const int64_t near_chunks = (opts.near + kSampleChunk - 1) / kSampleChunk;
+  std::atomic<int64_t> done{0};
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, uniform_chunks + near_chunks, 1), [&](const tbb::blocked_range<int64_t>& r) {
+    for (int64_t c = r.begin(); c != r.end(); ++c) {
+      const bool is_uniform = c < uniform_chunks;
+      const int64_t local = is_uniform ? c : c - uniform_chunks;
+      Rng rng(derive_seed(seed, is_uniform ? 2 : 3, static_cast<uint64_t>(local)));
+      const int64_t first = local * kSampleChunk;
+      const int64_t last = std::min(is_uniform ? opts.uniform : opts.near, first + kSampleChunk);
+      for (int64_t j = first; j < last; ++j) {
+        const int64_t i = is_uniform ? j : opts.uniform + j;
+        std::array<double, 3> p;
+        if (is_uniform) {
+          for (auto& x : p) x = rng.uniform(-1.0, 1.0);
+        } else {
+          std::array<float, 3> b;
+          const Tri& t = faces[sampler.sample(rng, b)];
+          std::array<double, 3> u;
+          do {  // uniform in the unit ball by rejection: the distance to the surface stays <= near_dist
+            for (auto& x : u) x = rng.uniform(-1.0, 1.0);
+          } while (u[0] * u[0] + u[1] * u[1] + u[2] * u[2] > 1.0);
+          for (int d = 0; d < 3; ++d)
+            p[d] = b[0] * positions[3 * t[0] + d] + b[1] * positions[3 * t[1] + d] + b[2] * positions[3 * t[2] + d] +
+                   opts.near_dist * u[d];
+        }
+        // Store the float point and the distance at that float point (no rounding mismatch).
+        for (int d = 0; d < 3; ++d) {
+          s.points[3 * i + d] = static_cast<float>(p[d]);
+          p[d] = s.points[3 * i + d];
+        }
+        s.sdf[i] = static_cast<float>(sd(p));
+        s.kind[i] = is_uniform ? kUniformSample : kNearSample;
+      }
+      const int64_t now = done += last - first;
+      if (progress) progress(now, n);
+    }
+  });
+  return s;
+}
+
+void write_sdf_samples(h5::Writer& w, const SdfSamples& s, const std::string& name, const Normalization& n,
+                       int resolution, const SdfSampling& opts) {
+  w.write("points", s.points.data(), {s.size(), 3});
+  w.write("sdf", s.sdf.data(), {s.size()});
+  w.write("kind", s.kind.data(), {s.size()});
+  w.set_attr("name", name);
+  write_normalization(w, n);
+  w.set_attr("resolution", resolution);
+  w.set_attr("near_dist", opts.near_dist);
+  w.set_attr("uniform_count", opts.uniform);
+  w.set_attr("near_count", opts.near);
+}
+
+SdfSamplesFile read_sdf_samples(const h5::Reader& r) {
+  r.expect_format(kSdfSamplesFormat, kSdfSamplesMajor);
+  SdfSamplesFile f;
+  auto points = r.read_f32("points", {-1, 3});
+  const int64_t n = points.dim(0);
+  auto sdf = r.read_f32("sdf", {n});
+  auto kind = r.read_u8("kind", {n});
+  for (int64_t i = 0; i < n; ++i) {
+    if (!std::isfinite(points.data[3 * i]) || !std::isfinite(points.data[3 * i + 1]) ||
+        !std::isfinite(points.data[3 * i + 2]) || !std::isfinite(sdf.data[i]))
+      throw InputError("sample " + std::to_string(i) + " is not finite", r.path() + ":points/sdf");
+    if (kind.data[i] > kNearSample)
+      throw InputError("sample " + std::to_string(i) + " has unknown kind " + std::to_string(kind.data[i]),
+                       r.path() + ":kind");
+  }
+  f.samples.points = std::move(points.data);
+  f.samples.sdf = std::move(sdf.data);
+  f.samples.kind = std::move(kind.data);
+  f.name = r.attr_or("", "name", "").get<std::string>();
+  f.normalization = read_normalization(r);
+  f.resolution = r.attr_or("", "resolution", 0).get<int>();
+  return f;
+}
+
+SdfSamplesFile read_sdf_samples(const std::string& path) { return read_sdf_samples(h5::Reader(path)); }
+
+}  // namespace dnf::geometry

@@ -1,0 +1,1 @@
+dnf_program(mesh-sample DEPS dnf_geometry)

@@ -1,0 +1,1 @@
+dnf_program(sdf-bake DEPS dnf_geometry)
