@@ -162,10 +162,10 @@ QuadrupedParams draw_quadruped(const std::string& kind, Rng& g) {
     q.tail_len = g.uniform(0.28, 0.4), q.tail_angle = deg(g.uniform(0, 20)), q.tail_curve = deg(g.uniform(-5, 8));
     q.tail_r0 = g.uniform(0.032, 0.04), q.tail_r1 = 0.02;
   } else {  // bear
-    q.L = g.uniform(0.62, 0.78), q.r_hind = g.uniform(0.22, 0.26), q.r_chest = g.uniform(0.24, 0.29);
-    q.leg_h = g.uniform(0.38, 0.46), q.leg_r = g.uniform(0.08, 0.1);
-    q.neck_len = g.uniform(0.12, 0.17), q.neck_angle = deg(g.uniform(15, 30)), q.neck_r = g.uniform(0.15, 0.18);
-    q.head_r = g.uniform(0.14, 0.17), q.snout_len = g.uniform(0.06, 0.1), q.snout_angle = deg(g.uniform(10, 22));
+    q.L = g.uniform(0.66, 0.8), q.r_hind = g.uniform(0.19, 0.22), q.r_chest = g.uniform(0.21, 0.25);
+    q.leg_h = g.uniform(0.46, 0.56), q.leg_r = g.uniform(0.075, 0.09);
+    q.neck_len = g.uniform(0.16, 0.22), q.neck_angle = deg(g.uniform(12, 28)), q.neck_r = g.uniform(0.13, 0.15);
+    q.head_r = g.uniform(0.13, 0.15), q.snout_len = g.uniform(0.09, 0.12), q.snout_angle = deg(g.uniform(10, 22));
     q.snout_r = g.uniform(1.0, 1.15), q.floppy_ears = false, q.ear_len = g.uniform(0.035, 0.05);
     q.ear_r = g.uniform(0.04, 0.05);
     q.tail_len = g.uniform(0.08, 0.12), q.tail_angle = deg(g.uniform(5, 25)), q.tail_curve = 0;
@@ -235,7 +235,7 @@ BodyPlan build_biped(Rng& g) {
 BodyPlan build_snake(Rng& g) {
   Builder B("snake");
   const int n = 10;
-  const double Ls = g.uniform(1.6, 2.1), rmax = g.uniform(0.05, 0.07), bend = g.uniform(0.04, 0.12);
+  const double Ls = g.uniform(1.3, 1.7), rmax = g.uniform(0.075, 0.095), bend = g.uniform(0.06, 0.15);
   const double phase = g.uniform(0, 2 * kPi), head_r = rmax * g.uniform(1.15, 1.35);
   std::vector<V3> P(n + 1);
   std::vector<double> R(n + 1);

@@ -157,7 +157,7 @@ void snake_pose(const BodyPlan& plan, const MotionParams& m, double s, double u,
     Eigen::Vector3d& a = p.angles[b];
     const double wave = std::sin(th0 - kTau * 1.3 * i / n);
     if (m.kind == "walk" || m.kind == "trot") {
-      a.x() = m.amplitude * (m.kind == "trot" ? 0.3 : 0.22) * wave;
+      a.x() = m.amplitude * (m.kind == "trot" ? 0.38 : 0.3) * wave;
     } else if (m.kind == "gallop") {  // sidewinding: yaw wave plus a lifting wave
       a.x() = m.amplitude * 0.25 * wave;
       a.y() = (toward_head ? 1 : -1) * 0.08 * std::max(0.0, std::cos(th0 - kTau * 1.3 * i / n));

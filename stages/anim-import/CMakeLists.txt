@@ -1,0 +1,1 @@
+dnf_program(anim-import DEPS dnf_synth dnf_geometry)
