@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     const std::string where_in = input == "-" ? "<stdin>" : input;
     const geo::SignedDistance sd(seq.frame(0), seq.num_vertices, seq.faces);
 
-    dnf::cli::Progress progress("sdf-bake " + prep.name, sampling.uniform + sampling.near);
+    dnf::cli::Progress progress(prep.name, sampling.uniform + sampling.near);
     std::mutex progress_mutex;
     const geo::SdfSamples samples = geo::sample_sdf(
         seq.frame(0), seq.num_vertices, seq.faces, sd, sampling, common.seed, where_in, [&](int64_t done, int64_t) {
