@@ -23,3 +23,14 @@ foreach(src ${benches})
   target_link_libraries(${name} PRIVATE dnf_${module} dnf_cli dnf_io ${TCMALLOC_LIB})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench/bin)
 endforeach()
+
+# Test fixtures: tests/fixtures/<name>.cpp -> build/tests/fixtures/<name>, small torch-free
+# generators of input files for the Bats tests (not programs: they stay out of build/bin).
+file(GLOB fixtures CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/*.cpp)
+foreach(src ${fixtures})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(fixture-${name} ${src})
+  target_link_libraries(fixture-${name} PRIVATE dnf_cli dnf_io ${TCMALLOC_LIB})
+  set_target_properties(fixture-${name} PROPERTIES OUTPUT_NAME ${name}
+                        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/fixtures)
+endforeach()

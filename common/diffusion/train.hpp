@@ -1,0 +1,75 @@
+// train-shape, train-motion and sample as library calls (torch-free header for the stage
+// mains and the tests): SPEC 5 (training the diffusion transformers) and SPEC 6 (sampling).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/nn/options.hpp"
+
+namespace dnf::diffusion {
+
+// A `shape_diffusion` or `motion_diffusion` preset section.
+struct TrainSettings {
+  int64_t width = 128, blocks = 4, heads = 4, timesteps = 500;
+  double beta_start = 1e-4, beta_end = 0.02;
+  int64_t epochs = 100, batch = 16;
+  double lr = 1e-4, weight_decay = 0.01, lr_decay = 0.9;
+  int64_t lr_decay_every = 50;
+  bool standardize = false;
+  // motion only
+  int64_t window = 6;
+  std::string condition = "tokens";
+  bool reverse = true;
+  int64_t jitter_max_step = 0;
+  static TrainSettings from_json(const nlohmann::json& section, bool motion, const std::string& where);
+  double lr_at(int64_t epoch) const;  // lr * lr_decay ^ floor(epoch / lr_decay_every)
+};
+
+struct TrainJob {
+  std::string input;        // dnf.shape-dict (train-shape) or dnf.motion-dict (train-motion)
+  std::string shape_input;  // train-motion: the dnf.shape-dict of the same sequences (the condition)
+  std::string output;
+  bool force = false, quiet = false;
+  uint64_t seed = 1;
+  int threads = 0;
+  std::string device = "auto";
+  TrainSettings settings;
+  nlohmann::json config;    // stored as `config`
+  std::string command;
+  nn::CheckpointOptions checkpoint;
+  std::function<void(int64_t step)> on_step;  // after every optimiser step (tests)
+};
+
+struct TrainReport {
+  int64_t epochs = 0, steps = 0, parameters = 0, examples = 0;
+  double final_loss = 0, seconds = 0, steps_per_second = 0;
+};
+
+TrainReport train_shape_prior(const TrainJob& job);
+TrainReport train_motion_prior(const TrainJob& job);
+
+struct SampleJob {
+  std::string shape_prior, motion_prior, output;
+  int64_t count = 4, frames = 16, steps = 50, context = 2, batch = 64;
+  std::string shapes;              // a dnf.shape-dict whose features to animate instead of sampling
+  std::vector<std::string> names;  // with `shapes`: which of its sequences (empty = all)
+  bool force = false, quiet = false;
+  uint64_t seed = 1;
+  int threads = 0;
+  std::string device = "auto";
+  nlohmann::json config;
+  std::string command;
+};
+
+struct SampleReport {
+  int64_t count = 0, frames = 0, passes = 0;
+  double seconds = 0;
+};
+
+SampleReport sample(const SampleJob& job);
+
+}  // namespace dnf::diffusion

@@ -1,0 +1,1 @@
+dnf_program(sample DEPS dnf_diffusion)

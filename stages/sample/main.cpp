@@ -1,0 +1,66 @@
+// sample: generate shape features and motion features of any length from the two priors.
+#include <cstdio>
+#include <sstream>
+
+#include "common/cli/preset.hpp"
+#include "common/cli/program.hpp"
+#include "common/diffusion/train.hpp"
+
+int main(int argc, char** argv) {
+  dnf::cli::Program prog(
+      "sample", "Sample 4D features: shapes by DDIM, then motions by sliding-window out-painting (SPEC 6).",
+      "--shape-prior: a dnf.shape-prior (train-shape); --motion-prior: a dnf.motion-prior (train-motion); "
+      "optionally --shapes: a dnf.shape-dict whose shapes to animate",
+      "a dnf.generated .h5: shape_features [N, Ds], motion_features [N, T, Dm], names",
+      "sample --shape-prior work/shape-prior.h5 --motion-prior work/motion-prior.h5 --count 8 --frames 16 -o work/generated.h5");
+  dnf::diffusion::SampleJob job;
+  std::string names;
+  prog.app().add_option("--shape-prior", job.shape_prior, "Shape prior (not needed with --shapes)")->type_name("PATH");
+  prog.app().add_option("--motion-prior", job.motion_prior, "Motion prior")->required()->type_name("PATH");
+  auto* count = prog.app().add_option("--count", job.count, "Sequences to sample")->capture_default_str();
+  auto* shapes = prog.app().add_option("--shapes", job.shapes, "Animate the shapes of this dnf.shape-dict instead of sampling shapes")
+                     ->type_name("SHAPE-DICT");
+  prog.app().add_option("--names", names, "With --shapes: comma-separated sequence names to animate (default all)")
+      ->needs(shapes)
+      ->type_name("A,B,...");
+  count->excludes(shapes);
+  prog.app().add_option("--batch", job.batch, "Sequences denoised together")->capture_default_str();
+  prog.add_output("Generated features to write");
+  prog.add_force();
+  prog.add_seed(1);
+  prog.add_threads();
+  dnf::nn::add_device_option(prog, job.device);
+  dnf::cli::PresetOptions opts(prog.app(), "sample");
+  opts.add("steps", "DDIM steps (a strided subset of the prior's diffusion steps)");
+  opts.add("context", "Out-painting context frames c (each pass adds window - c frames)");
+  opts.add_from("", "frames", "Frames per generated sequence T");
+  return prog.run(argc, argv, [&] {
+    nlohmann::json config = opts.resolve();
+    const std::string where = "preset " + opts.preset_name();
+    job.steps = dnf::cli::require(config, "steps", where + ": sample").get<int64_t>();
+    job.context = dnf::cli::require(config, "context", where + ": sample").get<int64_t>();
+    job.frames = dnf::cli::require(config, "frames", where).get<int64_t>();
+    std::stringstream ss(names);
+    for (std::string n; std::getline(ss, n, ',');)
+      if (!n.empty()) job.names.push_back(n);
+    const auto& c = prog.common();
+    job.output = c.output;
+    job.force = c.force;
+    job.seed = c.seed;
+    job.threads = c.threads;
+    job.quiet = c.quiet;
+    job.command = prog.command_line();
+    config["threads"] = c.threads;
+    config["count"] = job.count;
+    config["shape_prior"] = job.shape_prior;
+    config["motion_prior"] = job.motion_prior;
+    config["shapes"] = job.shapes;
+    config["names"] = job.names;
+    job.config = config;
+    const auto rep = dnf::diffusion::sample(job);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%lld sequences of %lld frames (%lld window passes each), %.2fs",
+                  (long long)rep.count, (long long)rep.frames, (long long)rep.passes, rep.seconds);
+    dnf::cli::info(buf);
+  });
+}

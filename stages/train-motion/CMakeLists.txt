@@ -1,0 +1,1 @@
+dnf_program(train-motion DEPS dnf_diffusion)

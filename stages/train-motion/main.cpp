@@ -1,0 +1,70 @@
+// train-motion: the motion diffusion transformer (SPEC 5) on windows of motion-dictionary
+// features, conditioned on each sequence's shape feature.
+#include <cstdio>
+
+#include "common/cli/preset.hpp"
+#include "common/cli/program.hpp"
+#include "common/diffusion/train.hpp"
+
+namespace {
+const std::vector<std::pair<std::string, std::string>> kMotionKeys = {
+    {"width", "Transformer width"},
+    {"blocks", "Transformer blocks"},
+    {"heads", "Attention heads"},
+    {"timesteps", "Diffusion steps T"},
+    {"beta_start", "First beta of the linear schedule"},
+    {"beta_end", "Last beta of the linear schedule"},
+    {"epochs", "Training epochs"},
+    {"batch", "Windows per optimiser step"},
+    {"lr", "AdamW learning rate"},
+    {"weight_decay", "AdamW weight decay"},
+    {"lr_decay", "Learning-rate factor applied every lr-decay-every epochs"},
+    {"lr_decay_every", "Epochs between learning-rate decays"},
+    {"window", "Frames per training window W"},
+    {"condition", "Shape condition: tokens (cross-attend to the shape feature's tokens) or latent (the shape code, as the reference)"},
+    {"reverse", "Also train on every window in reversed frame order: true|false"},
+    {"jitter_max_step", "Condition jitter: noise the shape condition to a step drawn from [0, J] (0 = off)"},
+    {"standardize", "Standardise every feature dimension (statistics stored in the prior): true|false"}};
+}  // namespace
+
+int main(int argc, char** argv) {
+  dnf::cli::Program prog(
+      "train-motion", "Train the motion diffusion transformer on windows of motion-dictionary features (SPEC 5).",
+      "MOTION-DICT: a dnf.motion-dict .h5 with features [I, F, Dm]; --shape: the dnf.shape-dict of the same sequences",
+      "a dnf.motion-prior .h5 (transformer weights under model/, config, loss curve)",
+      "train-motion --preset demo work/motion-dict.h5 --shape work/shape-dict.h5 -o work/motion-prior.h5");
+  dnf::diffusion::TrainJob job;
+  prog.app().add_option("input", job.input, "Motion dictionary with the training features")->required()->type_name("MOTION-DICT");
+  prog.app().add_option("--shape", job.shape_input, "Shape dictionary of the same sequences (matched by name): the condition")
+      ->required()
+      ->type_name("SHAPE-DICT");
+  prog.add_output("Motion prior to write");
+  prog.add_force();
+  prog.add_seed(1);
+  prog.add_threads();
+  dnf::nn::add_device_option(prog, job.device);
+  dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  dnf::cli::PresetOptions opts(prog.app(), "motion_diffusion");
+  for (const auto& [k, h] : kMotionKeys) opts.add(k, h);
+  return prog.run(argc, argv, [&] {
+    nlohmann::json config = opts.resolve();
+    job.settings = dnf::diffusion::TrainSettings::from_json(config, true, "preset " + opts.preset_name() + ": motion_diffusion");
+    const auto& c = prog.common();
+    job.output = c.output;
+    job.force = c.force;
+    job.seed = c.seed;
+    job.threads = c.threads;
+    job.quiet = c.quiet;
+    job.command = prog.command_line();
+    config["threads"] = c.threads;
+    config["input"] = job.input;
+    config["shape"] = job.shape_input;
+    job.config = config;
+    const auto rep = dnf::diffusion::train_motion_prior(job);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%lld windows, %lld parameters, %lld epochs (%lld steps), final loss %.5f, %.1fs, %.2f steps/s",
+                  (long long)rep.examples, (long long)rep.parameters, (long long)rep.epochs, (long long)rep.steps,
+                  rep.final_loss, rep.seconds, rep.steps_per_second);
+    dnf::cli::info(buf);
+  });
+}

@@ -1,0 +1,1 @@
+dnf_program(train-shape DEPS dnf_diffusion)

@@ -1,0 +1,60 @@
+// train-shape: the shape diffusion transformer (SPEC 5) on the features of a shape dictionary.
+#include <cstdio>
+
+#include "common/cli/preset.hpp"
+#include "common/cli/program.hpp"
+#include "common/diffusion/train.hpp"
+
+namespace {
+const std::vector<std::pair<std::string, std::string>> kShapeKeys = {
+    {"width", "Transformer width"},
+    {"blocks", "Transformer blocks"},
+    {"heads", "Attention heads"},
+    {"timesteps", "Diffusion steps T"},
+    {"beta_start", "First beta of the linear schedule"},
+    {"beta_end", "Last beta of the linear schedule"},
+    {"epochs", "Training epochs"},
+    {"batch", "Examples per optimiser step"},
+    {"lr", "AdamW learning rate"},
+    {"weight_decay", "AdamW weight decay"},
+    {"lr_decay", "Learning-rate factor applied every lr-decay-every epochs"},
+    {"lr_decay_every", "Epochs between learning-rate decays"},
+    {"standardize", "Standardise every feature dimension (statistics stored in the prior): true|false"}};
+}  // namespace
+
+int main(int argc, char** argv) {
+  dnf::cli::Program prog("train-shape", "Train the shape diffusion transformer on shape-dictionary features (SPEC 5).",
+                         "SHAPE-DICT: a dnf.shape-dict .h5 (svd-compress) with features [I, Ds] and token_layout",
+                         "a dnf.shape-prior .h5 (transformer weights under model/, config, loss curve)",
+                         "train-shape --preset demo work/shape-dict.h5 -o work/shape-prior.h5");
+  dnf::diffusion::TrainJob job;
+  prog.app().add_option("input", job.input, "Shape dictionary with the training features")->required()->type_name("SHAPE-DICT");
+  prog.add_output("Shape prior to write");
+  prog.add_force();
+  prog.add_seed(1);
+  prog.add_threads();
+  dnf::nn::add_device_option(prog, job.device);
+  dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  dnf::cli::PresetOptions opts(prog.app(), "shape_diffusion");
+  for (const auto& [k, h] : kShapeKeys) opts.add(k, h);
+  return prog.run(argc, argv, [&] {
+    nlohmann::json config = opts.resolve();
+    job.settings = dnf::diffusion::TrainSettings::from_json(config, false, "preset " + opts.preset_name() + ": shape_diffusion");
+    const auto& c = prog.common();
+    job.output = c.output;
+    job.force = c.force;
+    job.seed = c.seed;
+    job.threads = c.threads;
+    job.quiet = c.quiet;
+    job.command = prog.command_line();
+    config["threads"] = c.threads;
+    config["input"] = job.input;
+    job.config = config;
+    const auto rep = dnf::diffusion::train_shape_prior(job);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%lld shapes, %lld parameters, %lld epochs (%lld steps), final loss %.5f, %.1fs, %.2f steps/s",
+                  (long long)rep.examples, (long long)rep.parameters, (long long)rep.epochs, (long long)rep.steps,
+                  rep.final_loss, rep.seconds, rep.steps_per_second);
+    dnf::cli::info(buf);
+  });
+}
