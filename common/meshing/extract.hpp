@@ -1,0 +1,28 @@
+// From fields to an animated mesh (SPEC 6): the shape field into a level set and a mesh, then
+// every vertex moved by the motion field of each frame; faces stay.
+#pragma once
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/io/mesh.hpp"
+#include "common/meshing/sdf_grid.hpp"
+
+namespace dnf::meshing {
+
+// Maps n frame-0 points (xyz interleaved) to their positions in one frame (3n floats).
+using PointMap = std::function<void(const float* xyz, int64_t n, float* out)>;
+
+struct Extracted {
+  MeshSequence sequence;  // one frame per PointMap (one frame, the mesh itself, when none)
+  SdfGrid level_set;
+  double motion_seconds = 0;
+};
+
+Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>& frames, const GridOptions& opt);
+
+// normalised = (input - translation) * scale  =>  input = normalised / scale + translation.
+void denormalize(MeshSequence& s, const std::array<double, 3>& translation, double scale);
+
+}  // namespace dnf::meshing
