@@ -69,10 +69,7 @@ FieldConfig FieldConfig::from_json(const json& raw, const std::string& where) {
     throw InputError("network output '" + c.output + "' is neither tanh nor offset", where);
   if (c.output == "offset" && c.output_dim != 3)
     throw InputError("an offset output needs output_dim 3", where);
-  if (c.skip_layer < 0 || c.skip_layer > c.depth)
-    throw InputError("network skip_layer " + std::to_string(c.skip_layer) + " is outside 0.." +
-                         std::to_string(c.depth), where);
-  if (c.skip_layer > 0 && c.width <= c.input_dim())
+  if (c.has_skip() && c.width <= c.input_dim())
     throw InputError("network width " + std::to_string(c.width) + " leaves no room for the skip input of " +
                          std::to_string(c.input_dim()) + " values", where);
   return c;
@@ -86,7 +83,7 @@ json FieldConfig::to_json() const {
 
 std::vector<LayerShape> layer_shapes(const FieldConfig& c) {
   std::vector<LayerShape> s(static_cast<size_t>(c.num_layers()));
-  const bool skip = c.skip_layer > 0;
+  const bool skip = c.has_skip();
   for (int64_t l = 0; l <= c.depth; ++l) {
     LayerShape& ls = s[l];
     ls.in = l == 0 ? c.input_dim() : c.width;

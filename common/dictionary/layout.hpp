@@ -16,7 +16,7 @@ struct FieldConfig {
   int64_t frequencies = 8;
   int64_t width = 512;
   int64_t depth = 8;               // hidden layers; depth + 1 linear layers
-  int64_t skip_layer = 4;          // its input is [h, network input]
+  int64_t skip_layer = 4;          // its input is [h, network input]; no skip unless 0 < skip < depth
   int64_t output_dim = 1;
   std::string output = "tanh";     // "tanh" (shape) or "offset" (motion: x + output)
   bool weight_norm = true;
@@ -29,6 +29,7 @@ struct FieldConfig {
   int64_t code_total() const;  // sum of code_dims
   int64_t input_dim() const { return code_total() + encoding_dim(); }
   int64_t num_layers() const { return depth + 1; }
+  bool has_skip() const { return skip_layer > 0 && skip_layer < depth; }
   // Code length of one instance's feature: Ls for shape, Lm (the per-frame code) for motion.
   int64_t feature_code_dim() const { return code_dims.back(); }
 };

@@ -90,7 +90,7 @@ torch::Tensor field_forward(const FieldWeights& f, const torch::Tensor& codes, c
   const torch::Tensor input = network_input(c, codes, x);
   torch::Tensor h = input;
   for (int64_t l = 0; l <= c.depth; ++l) {
-    if (c.skip_layer > 0 && l == c.skip_layer) h = torch::cat({h, input}, -1);
+    if (c.has_skip() && l == c.skip_layer) h = torch::cat({h, input}, -1);
     h = torch::matmul(h, f.weight[l].t()) + f.bias[l];
     if (l < c.depth) h = torch::relu(h);
   }
@@ -216,7 +216,7 @@ torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const t
   torch::Tensor h = input;
   int64_t off = 0;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.skip_layer > 0 && l == config_.skip_layer) h = torch::cat({h, input}, -1);
+    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({h, input}, -1);
     const int64_t kl = ranks_[l];
     h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_));
     off += kl + r_;
@@ -241,7 +241,7 @@ torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes
   const torch::Tensor input = input_of(codes, x);
   torch::Tensor h = input;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.skip_layer > 0 && l == config_.skip_layer) h = torch::cat({h, input}, -1);
+    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({h, input}, -1);
     h = layers_[l]->forward_composed(h, w[l]);
     if (l < config_.depth) h = torch::relu(h);
   }

@@ -1,0 +1,1 @@
+dnf_program(svd-compress DEPS dnf_dictionary)

@@ -1,0 +1,93 @@
+// svd-compress: the SVD dictionary of a trained field, fine-tuned per instance (SPEC 4); writes
+// the features the diffusion models learn.
+#include <cstdio>
+
+#include "common/cli/preset.hpp"
+#include "common/cli/program.hpp"
+#include "common/dictionary/compress.hpp"
+
+int main(int argc, char** argv) {
+  dnf::cli::Program prog(
+      "svd-compress",
+      "Factorise every layer of a trained shape or motion field by SVD (k components + a shared residual of "
+      "rank r) and fine-tune per-instance coefficients (SPEC 4).",
+      "--field: a dnf.shape-field or dnf.motion-field (fit-shape / fit-motion); SAMPLES...: the dnf.sdf-samples "
+      "(shape) or dnf.motion-samples (motion) files of the field's sequences",
+      "a dnf.shape-dict or dnf.motion-dict .h5: dictionary layers, features [I, D] or [I, F, D] with their "
+      "token layout, names, codes, energy kept per layer, reconstruction quality before/after",
+      "svd-compress --preset demo --field work/shape-field.h5 work/sdf/*.h5 -o work/shape-dict.h5");
+  dnf::dictionary::CompressJob job;
+  prog.app().add_option("--field", job.field, "Trained shape or motion field")->required()->type_name("PATH");
+  prog.app().add_option("samples", job.samples, "Samples of the field's sequences")->required()->type_name("SAMPLES...");
+  prog.add_output("Dictionary file to write");
+  prog.add_force();
+  prog.add_seed(1);
+  prog.add_threads();
+  dnf::nn::add_device_option(prog, job.device);
+  dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  std::string path = "auto";
+  prog.app()
+      .add_option("--path", path, "Layer evaluation in training: auto (by points per instance), factorised, composed")
+      ->check(CLI::IsMember({"auto", "factorised", "composed"}))
+      ->capture_default_str();
+  // The section (shape_dict or motion_dict) follows the field's kind, known only after parsing:
+  // overrides are declared on shape_dict and carried over to motion_dict when given.
+  dnf::cli::PresetOptions opts(prog.app(), "shape_dict");
+  const std::vector<std::pair<std::string, std::string>> keys = {
+      {"k", "SVD components kept per layer (k_l = min(k, out, in))"},
+      {"r", "Rank of the shared residual"},
+      {"epochs", "Fine-tuning epochs"},
+      {"lr", "Adam learning rate"},
+      {"lr_interval", "Epochs between learning-rate reductions"},
+      {"lr_factor", "Learning-rate reduction factor"},
+      {"residual_init_std", "Standard deviation of the residual factors' initialisation (0: zero residual)"},
+      {"batch_instances", "Instances per step (shape: sequences; motion: sequence-frames)"},
+      {"points_per_instance", "Samples per instance per step"},
+      {"clamp", "Shape: SDF clamp of the L1 loss (the loss is divided by it)"}};
+  for (const auto& [key, help] : keys) opts.add(key, help);
+  opts.add_from("motion_dict", "loss", "Motion: l1 or mse");
+  return prog.run(argc, argv, [&] {
+    const std::string kind = dnf::dictionary::field_kind(job.field);
+    const std::string section = kind + "_dict";
+    nlohmann::json config;
+    if (kind == "shape") {
+      config = opts.resolve();
+    } else {
+      const nlohmann::json all = opts.resolve_all();
+      config = all.contains(section) ? all[section] : nlohmann::json::object();
+      config["preset"] = all.value("name", opts.preset_name());
+      for (const auto& kv : keys) {
+        std::string flag = "--" + kv.first;
+        for (char& c : flag)
+          if (c == '_') c = '-';
+        if (prog.app().get_option(flag)->count() > 0) config[kv.first] = all["shape_dict"][kv.first];
+      }
+    }
+    const std::string where = "preset " + opts.preset_name() + ": " + section;
+    job.settings = dnf::dictionary::CompressSettings::from_json(config, kind, where);
+    job.path = path == "factorised" ? dnf::dictionary::EvalPath::kFactorised
+               : path == "composed" ? dnf::dictionary::EvalPath::kComposed
+                                    : dnf::dictionary::EvalPath::kAuto;
+    const auto& c = prog.common();
+    job.output = c.output;
+    job.force = c.force;
+    job.seed = c.seed;
+    job.threads = c.threads;
+    job.command = prog.command_line();
+    config["kind"] = kind;
+    config["path"] = path;
+    config["threads"] = c.threads;
+    config["field"] = job.field;
+    config["inputs"] = job.samples.size();
+    job.config = config;
+    const auto rep = dnf::dictionary::svd_compress(job);
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "%lld %s instances, feature %lld values; %s: field %.5f, dictionary before %.5f, after %.5f "
+                  "(%lld epochs, %.1fs, %.3g steps/s, %.3g points/s)",
+                  static_cast<long long>(rep.instances), rep.kind.c_str(), static_cast<long long>(rep.feature_dim),
+                  rep.metric.c_str(), rep.error_field, rep.error_before, rep.error_after,
+                  static_cast<long long>(rep.epochs), rep.seconds, rep.steps_per_second, rep.points_per_second);
+    dnf::cli::info(buf);
+  });
+}
