@@ -26,7 +26,8 @@ using Tree = CGAL::AABB_tree<Traits>;
 
 struct MeshDistance::Impl {
   std::vector<Triangle> triangles;
-  std::vector<int32_t> ids;  // original triangle id of each kept triangle
+  std::vector<int32_t> ids;     // original triangle id of each kept triangle
+  std::vector<int32_t> kept;    // index among the kept triangles of each input triangle (-1: degenerate)
   Tree tree;
 };
 
@@ -35,10 +36,12 @@ MeshDistance::MeshDistance(const float* positions, int64_t num_vertices, const s
   auto& im = *impl_;
   im.triangles.reserve(faces.size());
   im.ids.reserve(faces.size());
+  im.kept.assign(faces.size(), -1);
   auto point = [&](int32_t i) { return Point(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]); };
   for (size_t i = 0; i < faces.size(); ++i) {
     Triangle t(point(faces[i][0]), point(faces[i][1]), point(faces[i][2]));
     if (t.is_degenerate()) continue;
+    im.kept[i] = static_cast<int32_t>(im.triangles.size());
     im.triangles.push_back(t);
     im.ids.push_back(static_cast<int32_t>(i));
   }
@@ -53,9 +56,14 @@ MeshDistance::MeshDistance(const float* positions, int64_t num_vertices, const s
 
 MeshDistance::~MeshDistance() = default;
 
-ClosestPoint MeshDistance::closest(const std::array<double, 3>& p) const {
+ClosestPoint MeshDistance::closest(const std::array<double, 3>& p) const { return closest(p, -1); }
+
+ClosestPoint MeshDistance::closest(const std::array<double, 3>& p, int32_t hint_triangle) const {
   const Point q(p[0], p[1], p[2]);
-  const auto hit = impl_->tree.closest_point_and_primitive(q);
+  const auto& im = *impl_;
+  const int32_t k = hint_triangle >= 0 && hint_triangle < static_cast<int32_t>(im.kept.size()) ? im.kept[hint_triangle] : -1;
+  const auto hit = k >= 0 ? im.tree.closest_point_and_primitive(q, {im.triangles[k].vertex(0), im.triangles.cbegin() + k})
+                          : im.tree.closest_point_and_primitive(q);
   ClosestPoint c;
   c.point = {hit.first.x(), hit.first.y(), hit.first.z()};
   c.distance = std::sqrt(CGAL::squared_distance(q, hit.first));

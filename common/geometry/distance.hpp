@@ -27,6 +27,12 @@ class MeshDistance {
   MeshDistance& operator=(const MeshDistance&) = delete;
 
   ClosestPoint closest(const std::array<double, 3>& p) const;
+  // Same result, faster when `hint_triangle` (an input triangle id) is near the closest one: its
+  // first vertex bounds the search instead of CGAL's kd-tree guess. -1 = no hint.
+  ClosestPoint closest(const std::array<double, 3>& p, int32_t hint_triangle) const;
+  double distance(const std::array<double, 3>& p, int32_t hint_triangle) const {
+    return closest(p, hint_triangle).distance;
+  }
   double distance(const std::array<double, 3>& p) const { return closest(p).distance; }
 
  private:

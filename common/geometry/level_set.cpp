@@ -31,21 +31,28 @@ openvdb::FloatGrid::Ptr bake_level_set(const float* positions, int64_t num_verti
   const auto xform = unit_box_transform(resolution);
   const double h = 2.0 / resolution;
   std::vector<openvdb::Vec3s> points(static_cast<size_t>(num_vertices));
-  for (int64_t v = 0; v < num_vertices; ++v) points[v] = {positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]};
+  // The mesh adapter takes index-space points.
+  for (int64_t v = 0; v < num_vertices; ++v)
+    points[v] = xform->worldToIndex(openvdb::Vec3d(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
   std::vector<openvdb::Vec3I> tris(faces.size());
   for (size_t i = 0; i < faces.size(); ++i)
     tris[i] = openvdb::Vec3I(static_cast<uint32_t>(faces[i][0]), static_cast<uint32_t>(faces[i][1]),
                              static_cast<uint32_t>(faces[i][2]));
   const float width_voxels = static_cast<float>(std::ceil(band / h) + 1.0);
-  auto grid = openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*xform, points, tris, std::vector<openvdb::Vec4I>(), width_voxels);
+  // The closest-triangle index grid OpenVDB computes on the way gives each voxel's query a hint.
+  openvdb::Int32Grid index_grid;
+  const openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(points, tris);
+  auto grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, *xform, width_voxels, width_voxels,
+                                                               openvdb::tools::UNSIGNED_DISTANCE_FIELD, &index_grid);
   // Exact distance and winding-number sign at every active voxel's centre.
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid->tree());
   leaves.foreach([&](openvdb::FloatTree::LeafNodeType& leaf, size_t) {
+    auto index = index_grid.getConstAccessor();
     for (auto it = leaf.beginValueOn(); it; ++it) {
       const openvdb::Vec3d w = xform->indexToWorld(it.getCoord());
       const std::array<double, 3> p{w.x(), w.y(), w.z()};
-      const double d = distance.distance(p);
-      it.setValue(static_cast<float>(winding(p) > 0.5 ? -d : d));
+      const double d = distance.distance(p, index.getValue(it.getCoord()));
+      it.setValue(static_cast<float>(winding.inside(p) ? -d : d));
     }
   });
   openvdb::tools::signedFloodFill(grid->tree());

@@ -16,9 +16,9 @@ namespace dnf::geometry {
 SignedDistance::SignedDistance(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces)
     : distance_(positions, num_vertices, faces), winding_(positions, num_vertices, faces) {}
 
-double SignedDistance::operator()(const std::array<double, 3>& p) const {
-  const double d = distance_.distance(p);
-  return winding_(p) > 0.5 ? -d : d;
+double SignedDistance::operator()(const std::array<double, 3>& p, int32_t hint_triangle) const {
+  const double d = distance_.distance(p, hint_triangle);
+  return winding_.inside(p) ? -d : d;
 }
 
 SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces,
@@ -46,11 +46,13 @@ SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::v
       for (int64_t j = first; j < last; ++j) {
         const int64_t i = is_uniform ? j : opts.uniform + j;
         std::array<double, 3> p;
+        int32_t hint = -1;  // near points: the triangle they were drawn from
         if (is_uniform) {
           for (auto& x : p) x = rng.uniform(-1.0, 1.0);
         } else {
           std::array<float, 3> b;
-          const Tri& t = faces[sampler.sample(rng, b)];
+          hint = sampler.sample(rng, b);
+          const Tri& t = faces[hint];
           std::array<double, 3> u;
           do {  // uniform in the unit ball by rejection: the distance to the surface stays <= near_dist
             for (auto& x : u) x = rng.uniform(-1.0, 1.0);
@@ -64,7 +66,7 @@ SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::v
           s.points[3 * i + d] = static_cast<float>(p[d]);
           p[d] = s.points[3 * i + d];
         }
-        s.sdf[i] = static_cast<float>(sd(p));
+        s.sdf[i] = static_cast<float>(sd(p, hint));
         s.kind[i] = is_uniform ? kUniformSample : kNearSample;
       }
       const int64_t now = done += last - first;

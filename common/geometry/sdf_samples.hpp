@@ -38,7 +38,7 @@ class SignedDistance {
   SignedDistance(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces);
   explicit SignedDistance(const Mesh& m)
       : SignedDistance(m.vertices.empty() ? nullptr : m.vertices[0].data(), m.num_vertices(), m.faces) {}
-  double operator()(const std::array<double, 3>& p) const;
+  double operator()(const std::array<double, 3>& p, int32_t hint_triangle = -1) const;
   const MeshDistance& distance() const { return distance_; }
   const WindingNumber& winding() const { return winding_; }
 

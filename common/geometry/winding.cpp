@@ -95,7 +95,18 @@ int32_t WindingNumber::build(std::vector<int32_t>& order, int32_t begin, int32_t
   return id;
 }
 
-double WindingNumber::operator()(const std::array<double, 3>& p) const {
+double WindingNumber::operator()(const std::array<double, 3>& p) const { return evaluate(p, beta2_); }
+
+bool WindingNumber::inside(const std::array<double, 3>& p) const {
+  constexpr double kCoarseBeta2 = 1.5 * 1.5;
+  if (beta2_ > kCoarseBeta2) {
+    const double coarse = evaluate(p, kCoarseBeta2);
+    if (std::abs(coarse - 0.5) > 0.3) return coarse > 0.5;
+  }
+  return evaluate(p, beta2_) > 0.5;
+}
+
+double WindingNumber::evaluate(const std::array<double, 3>& p, double beta2) const {
   if (nodes_.empty()) return 0.0;
   double omega = 0;
   int32_t stack[128];
@@ -105,7 +116,7 @@ double WindingNumber::operator()(const std::array<double, 3>& p) const {
     const Node& node = nodes_[stack[--top]];
     const double r[3] = {node.center[0] - p[0], node.center[1] - p[1], node.center[2] - p[2]};
     const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    if (d2 > beta2_ * node.radius2) {
+    if (d2 > beta2 * node.radius2) {
       // Far field: the cluster acts as a dipole, solid angle ~ (c - p) . N / |c - p|^3.
       omega += (r[0] * node.area_normal[0] + r[1] * node.area_normal[1] + r[2] * node.area_normal[2]) /
                (d2 * std::sqrt(d2));
