@@ -120,7 +120,7 @@ void jump_pose(const BodyPlan& plan, const MotionParams& m, double u, Pose& p, d
   const double t = std::clamp(u - m.delay, 0.0, 1.0);
   const double crouch = bump(t, 0.0, 0.4) + 0.8 * bump(t, 0.7, 1.0);
   const double extend = bump(t, 0.28, 0.5), tuck = bump(t, 0.42, 0.76);
-  const double k = m.amplitude;
+  const double k = 0.8 * m.amplitude;
   *lift = m.height * arc(t, 0.38, 0.78);
   p.root_translation.x() = m.travel * smoothstep((t - 0.3) / 0.5);
   const bool biped = plan.kind == "biped";
@@ -157,9 +157,9 @@ void snake_pose(const BodyPlan& plan, const MotionParams& m, double s, double u,
     Eigen::Vector3d& a = p.angles[b];
     const double wave = std::sin(th0 - kTau * 1.3 * i / n);
     if (m.kind == "walk" || m.kind == "trot") {
-      a.x() = m.amplitude * (m.kind == "trot" ? 0.38 : 0.3) * wave;
+      a.x() = m.amplitude * (m.kind == "trot" ? 0.3 : 0.25) * wave;
     } else if (m.kind == "gallop") {  // sidewinding: yaw wave plus a lifting wave
-      a.x() = m.amplitude * 0.25 * wave;
+      a.x() = m.amplitude * 0.2 * wave;
       a.y() = (toward_head ? 1 : -1) * 0.08 * std::max(0.0, std::cos(th0 - kTau * 1.3 * i / n));
     } else if (m.kind == "idle") {
       const double raise = smoothstep(u / 0.35) * (1 - 0.3 * smoothstep((u - 0.7) / 0.3));

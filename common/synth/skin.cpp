@@ -8,7 +8,7 @@
 namespace dnf::synth {
 
 SkinWeights compute_weights(const BodyPlan& plan, const Mesh& rest, double falloff) {
-  if (falloff <= 0) falloff = 0.3 * plan.blend;
+  if (falloff <= 0) falloff = 0.4 * plan.blend;
   const size_t nb = plan.bones.size();
   SkinWeights out;
   out.bone.resize(rest.vertices.size());
