@@ -125,3 +125,14 @@ PY
   [ "$status" -eq 0 ]
   [ "$(anim-info --json s.h5 | python3 -c 'import json,sys; print(json.load(sys.stdin)["datasets"]["points"]["shape"])')" = "[2000, 3]" ]
 }
+
+@test "sdf-bake: same seed gives the same samples for any --threads" {
+  write_sphere_anime ball.anime
+  sdf-bake ball.anime -o - --uniform 4000 --near 12000 --seed 8 --threads 1 -q >t1.h5
+  sdf-bake ball.anime -o - --uniform 4000 --near 12000 --seed 8 --threads 2 -q >t2.h5
+  sdf-bake ball.anime -o - --uniform 4000 --near 12000 --seed 9 --threads 2 -q >s9.h5
+  # The files differ only in HDF5 object timestamps and the command line's thread count (a few
+  # bytes); different samples change thousands of bytes of compressed data.
+  [ "$(cmp -l t1.h5 t2.h5 | wc -l)" -le 24 ]
+  [ "$(cmp -l t2.h5 s9.h5 | wc -l)" -gt 1000 ]
+}
