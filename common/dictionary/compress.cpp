@@ -239,6 +239,20 @@ double CompressSettings::lr_scale(int64_t epoch) const {
   return std::pow(lr_factor, static_cast<double>(epoch / lr_interval));
 }
 
+json report_json(const CompressReport& r) {
+  return {{"kind", r.kind},
+          {"instances", r.instances},
+          {"feature_dim", r.feature_dim},
+          {"token_lengths", r.token_lengths},
+          {"energy", r.energy},
+          {"quality", r.quality},
+          {"epochs", r.epochs},
+          {"steps", r.steps},
+          {"seconds", r.seconds},
+          {"steps_per_second", r.steps_per_second},
+          {"points_per_second", r.points_per_second}};
+}
+
 std::string field_kind(const std::string& path) {
   h5::Reader r(path);
   const std::string fmt = r.format();

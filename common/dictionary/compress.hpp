@@ -61,5 +61,7 @@ struct CompressReport {
 std::string field_kind(const std::string& path);
 
 CompressReport svd_compress(const CompressJob& job);
+// The report as JSON (what --report writes).
+nlohmann::json report_json(const CompressReport& r);
 
 }  // namespace dnf::dictionary

@@ -5,6 +5,7 @@
 #include "common/cli/preset.hpp"
 #include "common/cli/program.hpp"
 #include "common/dictionary/compress.hpp"
+#include "common/io/atomic_file.hpp"
 
 int main(int argc, char** argv) {
   dnf::cli::Program prog(
@@ -25,7 +26,9 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
-  std::string path = "auto";
+  std::string path = "auto", report;
+  prog.app().add_option("--report", report, "Also write the run's report as JSON (quality, energy, token layout, speed)")
+      ->type_name("PATH");
   prog.app()
       .add_option("--path", path, "Layer evaluation in training: auto (by points per instance), factorised, composed")
       ->check(CLI::IsMember({"auto", "factorised", "composed"}))
@@ -80,6 +83,7 @@ int main(int argc, char** argv) {
     config["field"] = job.field;
     config["inputs"] = job.samples.size();
     job.config = config;
+    if (!report.empty() && report == job.output) throw dnf::UsageError("--report must differ from -o");
     const auto rep = dnf::dictionary::svd_compress(job);
     char buf[320];
     std::snprintf(buf, sizeof buf,
@@ -89,5 +93,9 @@ int main(int argc, char** argv) {
                   rep.metric.c_str(), rep.error_field, rep.error_before, rep.error_after,
                   static_cast<long long>(rep.epochs), rep.seconds, rep.steps_per_second, rep.points_per_second);
     dnf::cli::info(buf);
+    if (!report.empty()) {
+      const std::string text = dnf::dictionary::report_json(rep).dump(2) + "\n";
+      dnf::io::write_all(report, std::vector<char>(text.begin(), text.end()), true);
+    }
   });
 }
