@@ -27,20 +27,27 @@ double solid_angle(const double* a, const double* b, const double* c) {
 
 WindingNumber::WindingNumber(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces, double beta)
     : beta2_(beta * beta) {
-  const int32_t n = static_cast<int32_t>(faces.size());
-  std::vector<std::array<double, 9>> tris(faces.size());
-  std::vector<std::array<double, 3>> centroids(faces.size());
-  for (int32_t i = 0; i < n; ++i) {
+  // Zero-area triangles add nothing to the winding number (and could only add atan2 noise).
+  std::vector<std::array<double, 9>> tris;
+  std::vector<std::array<double, 3>> centroids;
+  tris.reserve(faces.size());
+  centroids.reserve(faces.size());
+  for (const Tri& f : faces) {
+    std::array<double, 9> t;
     for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) tris[i][3 * k + d] = positions[3 * faces[i][k] + d];
-    for (int d = 0; d < 3; ++d) centroids[i][d] = (tris[i][d] + tris[i][3 + d] + tris[i][6 + d]) / 3.0;
+      for (int d = 0; d < 3; ++d) t[3 * k + d] = positions[3 * f[k] + d];
+    const double u[3] = {t[3] - t[0], t[4] - t[1], t[5] - t[2]}, v[3] = {t[6] - t[0], t[7] - t[1], t[8] - t[2]};
+    if (u[1] * v[2] - u[2] * v[1] == 0 && u[2] * v[0] - u[0] * v[2] == 0 && u[0] * v[1] - u[1] * v[0] == 0) continue;
+    tris.push_back(t);
+    centroids.push_back({(t[0] + t[3] + t[6]) / 3.0, (t[1] + t[4] + t[7]) / 3.0, (t[2] + t[5] + t[8]) / 3.0});
   }
-  std::vector<int32_t> order(faces.size());
+  const int32_t n = static_cast<int32_t>(tris.size());
+  std::vector<int32_t> order(tris.size());
   for (int32_t i = 0; i < n; ++i) order[i] = i;
-  nodes_.reserve(2 * faces.size() / kLeafSize + 2);
+  nodes_.reserve(2 * tris.size() / kLeafSize + 2);
   tris_ = std::move(tris);  // build() reads tris_ through `order`
   if (n > 0) build(order, 0, n, centroids);
-  std::vector<std::array<double, 9>> sorted(faces.size());
+  std::vector<std::array<double, 9>> sorted(tris_.size());
   for (int32_t i = 0; i < n; ++i) sorted[i] = tris_[order[i]];
   tris_ = std::move(sorted);
 }

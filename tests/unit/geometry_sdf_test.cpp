@@ -108,6 +108,25 @@ TEST(GeometryWinding, FastMatchesExactOnFixtures) {
   }
 }
 
+TEST(GeometryWinding, OneInsideZeroOutsideAndDegenerateTrianglesIgnored) {
+  auto m = dnf::test::make_sphere(0.7f, 3);
+  const geo::WindingNumber clean(m);
+  // Degenerate triangles (a repeated vertex; three collinear points on the z axis) add nothing.
+  m.vertices.push_back({0.f, 0.f, 0.1f});
+  m.vertices.push_back({0.f, 0.f, 0.2f});
+  m.vertices.push_back({0.f, 0.f, 0.4f});
+  const int32_t a = int32_t(m.vertices.size()) - 3;
+  m.faces.push_back({a, a, a + 1});
+  m.faces.push_back({a, a + 1, a + 2});
+  const geo::WindingNumber noisy(m);
+  for (const P& p : {P{0, 0, 0}, P{0.2, 0.4, 0.6}, P{0.05, 0, 0.3}, P{0.5, -0.3, 0.1}, P{2, 0, 0}, P{0, -0.9, 0.2}}) {
+    EXPECT_NEAR(noisy.exact(p), clean.exact(p), 1e-12);
+    EXPECT_NEAR(clean.exact(p), length(p[0], p[1], p[2]) < 0.7 ? 1.0 : 0.0, 1e-9);
+    EXPECT_NEAR(clean(p), clean.exact(p), 0.08);
+    EXPECT_EQ(noisy.inside(p), length(p[0], p[1], p[2]) < 0.7);
+  }
+}
+
 TEST(GeometrySdf, SamplesMatchClosedFormWithinHalfAVoxel) {
   const double voxel = 2.0 / 128;  // the demo resolution
   for (const auto& f : fixtures()) {
