@@ -111,30 +111,64 @@ Image render_frame(const MeshSequence& seq, int64_t frame, const Camera& cam_in,
 
 Image render_sheet(const std::vector<SheetRow>& rows, const SheetOptions& opt) {
   if (rows.empty()) throw UsageError("nothing to render");
-  size_t cols = 0;
-  for (const auto& r : rows) cols = std::max(cols, r.frames.size());
-  const int W = static_cast<int>(cols) * opt.cell_width + static_cast<int>(cols + 1) * opt.gap;
-  const int H = static_cast<int>(rows.size()) * opt.cell_height + static_cast<int>(rows.size() + 1) * opt.gap;
+  auto row_box = [&](const SheetRow& r) {
+    Box box;
+    for (int64_t f : r.frames)
+      for (int64_t v = 0; v < r.sequence->num_vertices; ++v) box.add(r.sequence->frame(f) + 3 * v);
+    return box;
+  };
+  std::vector<Box> boxes;
+  Box all;
+  for (const auto& r : rows) {
+    boxes.push_back(row_box(r));
+    for (int k = 0; k < 3; ++k)
+      all.lo[k] = std::min(all.lo[k], boxes.back().lo[k]), all.hi[k] = std::max(all.hi[k], boxes.back().hi[k]);
+  }
+  // Cells in reading order: (row index, frame) pairs and where they go.
+  struct Cell {
+    size_t row;
+    int64_t frame;
+    int gx, gy;
+  };
+  std::vector<Cell> cells;
+  int grid_cols = 0, grid_rows = 0;
+  if (opt.columns > 0) {
+    size_t k = 0;
+    for (size_t r = 0; r < rows.size(); ++r)
+      for (int64_t f : rows[r].frames) {
+        cells.push_back({r, f, static_cast<int>(k % opt.columns), static_cast<int>(k / opt.columns)});
+        ++k;
+      }
+    grid_cols = static_cast<int>(std::min<size_t>(opt.columns, k));
+    grid_rows = static_cast<int>((k + opt.columns - 1) / opt.columns);
+  } else {
+    for (size_t r = 0; r < rows.size(); ++r) {
+      for (size_t c = 0; c < rows[r].frames.size(); ++c)
+        cells.push_back({r, rows[r].frames[c], static_cast<int>(c), static_cast<int>(r)});
+      grid_cols = std::max(grid_cols, static_cast<int>(rows[r].frames.size()));
+    }
+    grid_rows = static_cast<int>(rows.size());
+  }
+  const int W = grid_cols * opt.cell_width + (grid_cols + 1) * opt.gap;
+  const int H = grid_rows * opt.cell_height + (grid_rows + 1) * opt.gap;
   const float gapc[3] = {opt.gap_color[0], opt.gap_color[1], opt.gap_color[2]};
   Image sheet(W, H, gapc);
   const float bg[3] = {opt.background[0], opt.background[1], opt.background[2]};
+  for (int gy = 0; gy < grid_rows; ++gy)
+    for (int gx = 0; gx < grid_cols; ++gx)
+      sheet.paste(Image(opt.cell_width, opt.cell_height, bg), opt.gap + gx * (opt.cell_width + opt.gap),
+                  opt.gap + gy * (opt.cell_height + opt.gap));
+  std::vector<Camera> cams(rows.size());
+  std::vector<double> ground(rows.size());
   for (size_t r = 0; r < rows.size(); ++r) {
-    const MeshSequence& seq = *rows[r].sequence;
-    Box box;
-    for (int64_t f : rows[r].frames)
-      for (int64_t v = 0; v < seq.num_vertices; ++v) box.add(seq.frame(f) + 3 * v);
-    // Leave room for the shadow: the ground is the row's lowest point.
-    const double ground = box.lo[opt.up_axis];
-    const Camera cam = frame_camera(box, opt.view, opt.cell_width, opt.cell_height, opt.up_axis);
-    for (size_t c = 0; c < cols; ++c) {
-      const int x0 = opt.gap + static_cast<int>(c) * (opt.cell_width + opt.gap);
-      const int y0 = opt.gap + static_cast<int>(r) * (opt.cell_height + opt.gap);
-      if (c < rows[r].frames.size())
-        sheet.paste(render_frame(seq, rows[r].frames[c], cam, rows[r].shading, opt, ground), x0, y0);
-      else
-        sheet.paste(Image(opt.cell_width, opt.cell_height, bg), x0, y0);
-    }
+    const Box& box = opt.shared_camera ? all : boxes[r];
+    // The ground is the lowest point of what the camera frames.
+    ground[r] = box.lo[opt.up_axis];
+    cams[r] = frame_camera(box, opt.view, opt.cell_width, opt.cell_height, opt.up_axis);
   }
+  for (const Cell& c : cells)
+    sheet.paste(render_frame(*rows[c.row].sequence, c.frame, cams[c.row], rows[c.row].shading, opt, ground[c.row]),
+                opt.gap + c.gx * (opt.cell_width + opt.gap), opt.gap + c.gy * (opt.cell_height + opt.gap));
   return sheet;
 }
 

@@ -24,6 +24,8 @@ struct SheetOptions {
   std::array<float, 3> background{0.97f, 0.97f, 0.96f};
   std::array<float, 3> gap_color{0.82f, 0.82f, 0.80f};
   bool ground = true;  // a soft shadow under the row's lowest point (along the up axis)
+  bool shared_camera = false;  // one camera (and ground) for all rows, framed on all of them
+  int columns = 0;  // > 0: flow the cells of all rows into a grid this wide (a gallery)
 };
 
 struct SheetRow {

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   std::string frames = "auto", exr, view = "3q", size = "256x256", up = "y";
   int supersample = 2;
-  bool no_ground = false;
+  bool no_ground = false, shared_camera = false;
+  int columns = 0;
   auto& app = prog.app();
   app.add_option("inputs", inputs, "Sequences or meshes to draw, one row each")->required();
   prog.add_output("Output PNG");
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--supersample", supersample, "Anti-aliasing factor (1 = off)")->capture_default_str()->check(
       CLI::Range(1, 4));
   app.add_flag("--no-ground", no_ground, "Do not draw the ground shadow");
+  app.add_flag("--shared-camera", shared_camera, "Frame every row with the same camera (sizes compare across rows)");
+  app.add_option("--columns", columns, "Flow all cells into a grid this many cells wide (a gallery of meshes)")
+      ->check(CLI::Range(1, 256));
   prog.add_force();
   return prog.run(argc, argv, [&] {
     dnf::render::SheetOptions opt;
@@ -37,6 +41,8 @@ int main(int argc, char** argv) {
     opt.up_axis = up == "x" ? 0 : up == "z" ? 2 : 1;
     opt.supersample = supersample;
     opt.ground = !no_ground;
+    opt.shared_camera = shared_camera;
+    opt.columns = columns;
     int w = 0, h = 0;
     char extra = 0;
     if (std::sscanf(size.c_str(), "%dx%d%c", &w, &h, &extra) != 2 || w < 16 || h < 16 || w > 4096 || h > 4096)
@@ -53,7 +59,8 @@ int main(int argc, char** argv) {
       dnf::render::SheetRow r;
       r.sequence = &seqs[i];
       r.frames = dnf::render::parse_frames(frames, seqs[i].num_frames, inputs[i]);
-      r.shading.color = dnf::render::palette_color(seqs.size() > 1 ? i : 0);
+      // Rows of a sheet get their own colours; a gallery of single meshes stays one colour.
+      r.shading.color = dnf::render::palette_color(seqs.size() > 1 && columns == 0 ? i : 0);
       rows.push_back(std::move(r));
     }
     const dnf::render::Image img = dnf::render::render_sheet(rows, opt);
@@ -61,7 +68,10 @@ int main(int argc, char** argv) {
     if (!exr.empty())
       dnf::render::write_exr(exr, img, force,
                              {{"producer", "render (dnf4d 0.1.0)"}, {"command", prog.command_line()}, {"view", view}});
-    dnf::cli::info("rendered " + std::to_string(rows.size()) + " row(s) into " + std::to_string(img.width) + "x" +
+    size_t cells = 0;
+    for (const auto& r : rows) cells += r.frames.size();
+    dnf::cli::info("rendered " + std::to_string(cells) + " cell(s) of " + std::to_string(rows.size()) + " input(s) into " +
+                   std::to_string(img.width) + "x" +
                    std::to_string(img.height) + " " + out);
   });
 }

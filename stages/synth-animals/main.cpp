@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
       throw dnf::Failure("cannot create output folder (" + out_dir + ")");
     // Refuse before the work when outputs exist (the writers check again).
     dnf::io::check_output_path(out_dir + "/manifest.tsv", force);
+    if (opt.motions == 1 && opt.test_fraction > 0 && opt.holdout_identities == 0)
+      dnf::cli::warn("with one motion per identity no sequence can be held out; every sequence is train "
+                     "(use --holdout-identities for a test set)");
     const double t0 = dnf::cli::now_seconds();
     std::vector<dnf::synth::Identity> ids;
     const auto items = dnf::synth::make_dataset(opt, &ids);

@@ -57,6 +57,15 @@ PY
   [ "$(exr_channels sheet.exr)" = "A B G R depth.Z normal.X normal.Y normal.Z" ]
 }
 
+@test "render --columns lays single meshes out as a gallery" {
+  cp "$ASSIMP_MODELS/OFF/Cube.off" cube.off
+  synth-animals --out data --identities 3 --motions 1 --frames 2 --quiet
+  run render data/animal00_walk.anime data/animal01_walk.anime data/animal02_walk.anime cube.off --frames 0 \
+    --columns 2 --shared-camera --size 40x30 -o gallery.png
+  [ "$status" -eq 0 ]
+  [ "$(png_size gallery.png)" = "$((2 * 40 + 3 * 4)) $((2 * 30 + 3 * 4))" ]
+}
+
 @test "render a single mesh and every view" {
   cp "$ASSIMP_MODELS/OFF/Cube.off" cube.off
   for v in front side top 3q; do

@@ -111,4 +111,10 @@ TEST(RenderSheet, RowsAndColumns) {
   for (int y = 2; y < 32; ++y)
     for (int x = 2; x < 42; ++x) covered_first += img.pixel(x, y)[3] > 0;
   EXPECT_GT(covered_first, 50);
+  // A gallery: the 4 cells flow into 2 columns, 2 rows.
+  opt.columns = 2;
+  opt.shared_camera = true;
+  const Image g = render_sheet(rows, opt);
+  EXPECT_EQ(g.width, 2 * 40 + 3 * 2);
+  EXPECT_EQ(g.height, 2 * 30 + 3 * 2);
 }
