@@ -1,0 +1,1 @@
+dnf_program(evaluate DEPS dnf_metrics)
