@@ -17,7 +17,7 @@ enum class Role { Root, Chest, Neck, Head, Tail, LegUpper, LegLower, LegFoot, Ar
 struct Bone {
   std::string name;
   int parent = -1;          // -1 for the root (bone 0)
-  Eigen::Vector3d joint;    // rest-pose pivot
+  Eigen::Vector3d joint = Eigen::Vector3d::Zero();  // rest-pose pivot
   Role role = Role::Root;
   int chain = 0;            // position in its chain (tail: 0 at the base; snake spine: 0 at the head)
   int chain_length = 1;
@@ -27,9 +27,9 @@ struct Bone {
 
 struct Primitive {
   enum Kind { Capsule, Ellipsoid } kind = Capsule;
-  Eigen::Vector3d a, b;         // capsule: segment end points (radius ra at a, rb at b)
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();  // capsule: ends (radius ra at a, rb at b)
   double ra = 0, rb = 0;
-  Eigen::Vector3d center, radii;  // ellipsoid (axis aligned)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero(), radii = Eigen::Vector3d::Zero();  // ellipsoid (axis aligned)
   int bone = 0;
 };
 
