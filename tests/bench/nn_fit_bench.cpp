@@ -30,6 +30,8 @@ double macs_per_point(const nn::FieldConfig& c) {
   return m;
 }
 
+double evals_estimate(const nn::FieldConfig& c, int64_t evals) { return 6.0 * macs_per_point(c) * evals; }
+
 double matmul_peak() {
   const int64_t n = 1024;
   torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
@@ -59,9 +61,11 @@ json bench(const std::string& preset, const std::string& kind, double budget_s) 
   c.output = kind == "shape" ? "tanh" : "offset";
   const int64_t T = kind == "shape" ? 1 : all["frames"].get<int64_t>();
   int64_t B = s["batch_sequences"], P = s["points_per_sequence"];
-  // Paper batches do not fit a CPU step in a reasonable time: measure a slice of the batch.
-  while (B * P * T > 200000 && B > 1) B /= 2;
-  while (B * P * T > 200000 && P > 1000) P /= 2;
+  // Paper batches do not fit a CPU step in a reasonable time: measure a slice of the batch
+  // (throughput per point is what is reported; it barely depends on the batch at this size).
+  const int64_t cap = 16384;
+  while (B * P * T > cap && B > 1) B /= 2;
+  while (B * P * T > cap && P > 256) P /= 2;
   torch::manual_seed(1);
   nn::FieldMLP net(c);
   torch::Tensor codes = torch::randn({B, T, c.code_dim()}).requires_grad_(true);
@@ -76,7 +80,7 @@ json bench(const std::string& preset, const std::string& kind, double budget_s) 
     loss.backward();
     adam.step();
   };
-  step();  // warm-up
+  if (evals_estimate(c, B * P * T) < 2e11) step();  // warm-up unless a step is slow
   int steps = 0;
   const double t0 = seconds();
   do {
