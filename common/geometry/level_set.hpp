@@ -16,7 +16,7 @@ namespace dnf::geometry {
 // voxel within `band` (world units, plus one voxel) of the surface. OpenVDB's mesh-to-volume finds
 // the band's voxels; every active voxel then gets the exact distance from `distance` at its centre
 // (OpenVDB's own values are only exact next to the surface) and its sign from `winding` (inside =
-// winding number > 0.5), so meshes with holes or self-intersections still get right signs;
+// |winding number| > 0.5), so meshes with holes or self-intersections still get right signs;
 // inactive values are signed by flood fill.
 openvdb::FloatGrid::Ptr bake_level_set(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces,
                                        const MeshDistance& distance, const WindingNumber& winding, int resolution,

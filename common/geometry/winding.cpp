@@ -107,10 +107,10 @@ double WindingNumber::operator()(const std::array<double, 3>& p) const { return 
 bool WindingNumber::inside(const std::array<double, 3>& p) const {
   constexpr double kCoarseBeta2 = 1.5 * 1.5;
   if (beta2_ > kCoarseBeta2) {
-    const double coarse = evaluate(p, kCoarseBeta2);
+    const double coarse = std::abs(evaluate(p, kCoarseBeta2));
     if (std::abs(coarse - 0.5) > 0.3) return coarse > 0.5;
   }
-  return evaluate(p, beta2_) > 0.5;
+  return std::abs(evaluate(p, beta2_)) > 0.5;
 }
 
 double WindingNumber::evaluate(const std::array<double, 3>& p, double beta2) const {

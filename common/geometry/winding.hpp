@@ -2,7 +2,8 @@
 // evaluated fast with a bounding-volume hierarchy and far-field dipoles (Barill et al. 2018,
 // first order). It is 1 inside and 0 outside a closed, outward-oriented mesh, and degrades
 // gracefully (towards 0.5 near the defect only) for small holes, self-intersections and
-// overlapping parts, which is why sdf-bake takes signs from it: inside = winding number > 0.5.
+// overlapping parts, which is why sdf-bake takes signs from it: inside = |winding number| > 0.5
+// (the absolute value also accepts meshes, or components, oriented inward: w = -1 inside).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -23,7 +24,7 @@ class WindingNumber {
 
   double operator()(const std::array<double, 3>& p) const;  // fast (approximate far away)
   double exact(const std::array<double, 3>& p) const;       // sum over every triangle
-  // winding number > 0.5, decided adaptively: a coarse pass (beta 1.5, measured error < 0.14 on
+  // |winding number| > 0.5, decided adaptively: a coarse pass (beta 1.5, measured error < 0.14 on
   // the fixtures next to the surface) settles clear cases, and only answers within 0.3 of 0.5 are
   // recomputed at this object's beta. About 2.5x faster near the surface than operator().
   bool inside(const std::array<double, 3>& p) const;

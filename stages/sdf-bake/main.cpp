@@ -5,6 +5,7 @@
 #include "common/cli/preset.hpp"
 #include "common/cli/program.hpp"
 #include "common/geometry/level_set.hpp"
+#include "common/geometry/topology.hpp"
 #include "common/geometry/normalize.hpp"
 #include "common/geometry/sdf_samples.hpp"
 #include "common/io/atomic_file.hpp"
@@ -59,6 +60,12 @@ int main(int argc, char** argv) {
     const geo::PreparedSequence prep = geo::prepare_sequence(input, first_frame);
     const dnf::MeshSequence& seq = prep.sequence;
     const std::string where_in = input == "-" ? "<stdin>" : input;
+    const geo::Topology topo = geo::analyze(seq.faces, seq.num_vertices);
+    if (!topo.closed() || !topo.oriented())
+      dnf::cli::info(where_in + ": frame 0 is not a closed, consistently oriented mesh (" +
+                     std::to_string(topo.boundary_edges) + " boundary, " + std::to_string(topo.nonmanifold_edges) +
+                     " non-manifold, " + std::to_string(topo.misoriented_edges) +
+                     " misoriented edges); signs come from winding numbers and hold away from the defects");
     const geo::SignedDistance sd(seq.frame(0), seq.num_vertices, seq.faces);
 
     dnf::cli::Progress progress(prep.name, sampling.uniform + sampling.near);

@@ -271,6 +271,20 @@ TEST(GeometrySdf, FlippedTrianglesOnlyMatterLocally) {
   EXPECT_GT(checked, 20000);
 }
 
+// A mesh oriented inward everywhere (winding number -1 inside) still gets the right signs.
+TEST(GeometrySdf, InwardOrientedMeshGetsTheSameSigns) {
+  auto m = dnf::test::make_torus(0.6f, 0.25f, 64, 32);
+  for (auto& t : m.faces) std::swap(t[1], t[2]);
+  const auto truth = torus_sdf(0.6, 0.25);
+  const auto s = bake(m, 10000, 10000);
+  for (int64_t i = 0; i < s.size(); ++i) {
+    const P p{s.points[3 * i], s.points[3 * i + 1], s.points[3 * i + 2]};
+    if (std::abs(truth(p)) > 2.0 / 128) {
+      ASSERT_EQ(s.sdf[i] < 0, truth(p) < 0) << "sample " << i;
+    }
+  }
+}
+
 TEST(GeometryLevelSet, GridMatchesClosedFormAndHasTheBand) {
   const int resolution = 64;
   const double voxel = 2.0 / resolution, band = 0.1;
