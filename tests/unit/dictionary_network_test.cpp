@@ -5,6 +5,8 @@
 
 #include "common/dictionary/dictionary_file.hpp"
 #include "common/dictionary/network.hpp"
+#include "common/nn/encoding.hpp"
+#include "common/nn/field.hpp"
 #include "tests/unit/dictionary_fixtures.hpp"
 #include "tests/unit/test_util.hpp"
 
@@ -135,6 +137,50 @@ TEST(DictionaryNetwork, GradientsReachCoefficientsAndResidualOnBothPaths) {
     grads.push_back(q.grad().clone());
   }
   EXPECT_LT((grads[0] - grads[1]).abs().max().item<float>(), 1e-4);
+}
+
+
+// The same round trip against the fields issue's own module: a FieldMLP written by
+// nn::write_field is reproduced by the full-rank dictionary with a zero residual.
+TEST_P(DictionaryNetworkTest, FullRankRoundTripOfAnNnFieldFile) {
+  torch::set_num_threads(1);
+  const std::string kind = GetParam();
+  dnf::test::TempDir dir;
+  torch::manual_seed(17);
+  dnf::nn::Field f;
+  f.config.kind = kind;
+  f.config.code_dims = kind == "shape" ? std::vector<int64_t>{6} : std::vector<int64_t>{6, 4};
+  f.config.frequencies = 3;
+  f.config.width = 40;
+  f.config.output_dim = kind == "shape" ? 1 : 3;
+  f.config.output = kind == "shape" ? "tanh" : "offset";
+  f.net = dnf::nn::FieldMLP(f.config);
+  const int64_t I = 2, F = 3;
+  f.names = {"a", "b"};
+  if (kind == "shape") {
+    f.codes = torch::randn({I, 6});
+  } else {
+    f.codes = torch::randn({I, F, 4});
+    f.shape_codes = torch::randn({I, 6});
+  }
+  f.loss = {1.0f};
+  {
+    dnf::h5::Provenance p;
+    p.format = dnf::nn::field_format(kind);
+    dnf::h5::Writer w(dir.file("field.h5"), p, true);
+    dnf::nn::write_field(w, f);
+    w.commit();
+  }
+  const FieldWeights fw = read_field_weights(dnf::h5::Reader(dir.file("field.h5")));
+  DictionaryNetwork net(fw, 1000, 5, 0.0);
+  const torch::Tensor code = kind == "shape" ? f.codes : torch::cat({f.shape_codes, f.codes.select(1, 2)}, 1);
+  const torch::Tensor x = random_points(I, 50, 8);
+  torch::NoGradGuard ng;
+  torch::Tensor ref = f.net->forward(code.unsqueeze(1), dnf::nn::positional_encoding(x, 3)).squeeze(1);
+  if (kind == "motion") ref = ref + x;  // the motion field returns x + offset
+  const torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0).repeat({I, 1});
+  for (EvalPath p : {EvalPath::kFactorised, EvalPath::kComposed})
+    EXPECT_LT((net->forward(code, coeffs, x, p) - ref).abs().max().item<float>(), 1e-5);
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, DictionaryNetworkTest, ::testing::Values("shape", "motion"));
