@@ -147,8 +147,8 @@ QuadrupedParams draw_quadruped(const std::string& kind, Rng& g) {
     q.L = g.uniform(0.95, 1.15), q.r_hind = g.uniform(0.17, 0.2), q.r_chest = g.uniform(0.19, 0.23);
     q.leg_h = g.uniform(0.78, 0.95), q.leg_r = g.uniform(0.048, 0.06);
     q.neck_len = g.uniform(0.42, 0.55), q.neck_angle = deg(g.uniform(52, 64)), q.neck_r = g.uniform(0.11, 0.13);
-    q.head_r = g.uniform(0.095, 0.115), q.snout_len = g.uniform(0.2, 0.28), q.snout_angle = deg(g.uniform(45, 62));
-    q.snout_r = g.uniform(0.9, 1.0), q.floppy_ears = false, q.ear_len = g.uniform(0.06, 0.08);
+    q.head_r = g.uniform(0.085, 0.1), q.snout_len = g.uniform(0.22, 0.3), q.snout_angle = deg(g.uniform(40, 55));
+    q.snout_r = g.uniform(1.15, 1.3), q.floppy_ears = false, q.ear_len = g.uniform(0.07, 0.09);
     q.ear_r = g.uniform(0.028, 0.034);
     q.tail_len = g.uniform(0.38, 0.5), q.tail_angle = deg(g.uniform(-40, -20)), q.tail_curve = deg(g.uniform(-15, -8));
     q.tail_r0 = g.uniform(0.045, 0.055), q.tail_r1 = 0.035;
@@ -164,8 +164,8 @@ QuadrupedParams draw_quadruped(const std::string& kind, Rng& g) {
   } else {  // bear
     q.L = g.uniform(0.66, 0.8), q.r_hind = g.uniform(0.19, 0.22), q.r_chest = g.uniform(0.21, 0.25);
     q.leg_h = g.uniform(0.46, 0.56), q.leg_r = g.uniform(0.075, 0.09);
-    q.neck_len = g.uniform(0.16, 0.22), q.neck_angle = deg(g.uniform(12, 28)), q.neck_r = g.uniform(0.13, 0.15);
-    q.head_r = g.uniform(0.13, 0.15), q.snout_len = g.uniform(0.09, 0.12), q.snout_angle = deg(g.uniform(10, 22));
+    q.neck_len = g.uniform(0.2, 0.26), q.neck_angle = deg(g.uniform(2, 16)), q.neck_r = g.uniform(0.12, 0.14);
+    q.head_r = g.uniform(0.13, 0.15), q.snout_len = g.uniform(0.1, 0.14), q.snout_angle = deg(g.uniform(12, 24));
     q.snout_r = g.uniform(1.0, 1.15), q.floppy_ears = false, q.ear_len = g.uniform(0.035, 0.05);
     q.ear_r = g.uniform(0.04, 0.05);
     q.tail_len = g.uniform(0.08, 0.12), q.tail_angle = deg(g.uniform(5, 25)), q.tail_curve = 0;
