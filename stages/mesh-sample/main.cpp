@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   opts.add_from("", "frames", "Frames to keep, from frame 0 (0 = all)");
   return prog.run(argc, argv, [&] {
     const auto& common = prog.common();
-    if (!mesh_out.empty() && mesh_out == common.output && mesh_out == "-")
+    if (mesh_out == "-" && common.output == "-")
       throw dnf::UsageError("-o and --mesh-out cannot both be stdout");
     json config = opts.resolve();
     config["frame_stride"] = stride;

@@ -69,11 +69,16 @@ PY
   grep -q "normalization_scale" ball.vdb
 }
 
-@test "sdf-bake: the holed sphere bakes too" {
+@test "sdf-bake accepts an open (holed) mesh and says so" {
+  # Sign correctness on holed meshes is checked against the repaired shape in geometry_sdf_test.
   write_sphere_anime ball.anime
   run sdf-bake ball.holed.anime -o holed.h5 --resolution 32 --uniform 500 --near 500
   [ "$status" -eq 0 ]
+  [[ "$output" == *"not a closed"*"boundary"* ]]
   [ "$(anim-info --json holed.h5 | python3 -c 'import json,sys; print(json.load(sys.stdin)["format"])')" = dnf.sdf-samples ]
+  run sdf-bake ball.anime -o closed.h5 --uniform 100 --near 100
+  [ "$status" -eq 0 ]
+  [[ "$output" != *"not a closed"* ]]
 }
 
 @test "sdf-bake pipes: '-' for input and output" {
