@@ -31,14 +31,6 @@ constexpr unsigned kFlags = aiProcess_Triangulate | aiProcess_SortByPType;
 
 bool is_md2(const std::string& path) { return io::lowercase_extension(path) == ".md2"; }
 
-// Triangle meshes of the scene (points and lines are skipped).
-std::vector<const aiMesh*> triangle_meshes(const aiScene* s) {
-  std::vector<const aiMesh*> out;
-  for (unsigned i = 0; i < s->mNumMeshes; ++i)
-    if (s->mMeshes[i]->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) out.push_back(s->mMeshes[i]);
-  return out;
-}
-
 // Node of each mesh instance, with the path from the root (nodes in depth-first order).
 void collect_instances(const aiNode* n, std::vector<std::pair<const aiNode*, unsigned>>& out) {
   for (unsigned i = 0; i < n->mNumMeshes; ++i) out.push_back({n, n->mMeshes[i]});
@@ -274,6 +266,10 @@ MeshSequence import_asset(const std::string& path, const ImportOptions& opt, Imp
                  {"animation", anim ? std::string(anim->mName.C_Str()) : std::string()},
                  {"first_frame", range.front()}, {"frame_stride", opt.stride}, {"source_frames", total}};
     rep.kind = anim ? "skinned" : "static";
+    if (anim && (anim->mNumMeshChannels > 0 || anim->mNumMorphMeshChannels > 0))
+      rep.warnings.push_back("animation '" + std::string(anim->mName.C_Str()) +
+                             "' has vertex/morph-target channels, which are not evaluated (only bones and nodes)");
+    if (anim && anim->mNumChannels == 0) rep.warnings.push_back("the animation moves no node: every frame is the same");
   }
   finish(seq, opt, &rep, path);
   if (report) *report = rep;

@@ -30,6 +30,7 @@ struct ImportReport {
   int64_t dropped_faces = 0;
   int64_t flipped_faces = 0;
   std::string kind;  // "md2", "skinned", "static", "mesh-list"
+  std::vector<std::string> warnings;  // for the program to print
 };
 
 // What the file holds (meshes, vertex counts, bones, animations with durations and channel

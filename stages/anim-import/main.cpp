@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
                    std::to_string(seq.num_faces()) + " triangles; " + (t.closed() ? "closed" : "open") + ", " +
                    (t.manifold() ? "manifold" : "non-manifold") + ", " + std::to_string(t.components) +
                    " component(s)" + (rep.flipped_faces ? ", " + std::to_string(rep.flipped_faces) + " faces flipped" : ""));
+    for (const auto& w : rep.warnings) dnf::cli::warn(w);
     if (!t.closed())
       dnf::cli::warn("the mesh is not closed (" + std::to_string(t.boundary_edges) + " boundary edges, " +
                      std::to_string(t.nonmanifold_edges) + " non-manifold edges); sdf-bake copes with small holes");
