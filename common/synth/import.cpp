@@ -69,6 +69,26 @@ aiMatrix4x4 channel_transform(const aiNodeAnim* ch, double ticks) {
   return aiMatrix4x4(S, R, T);
 }
 
+// Morph-target weights of a channel at `ticks` (linear between keys), by target index.
+std::map<unsigned, double> morph_weights(const aiMeshMorphAnim* ch, double ticks) {
+  std::map<unsigned, double> w;
+  if (!ch || ch->mNumKeys == 0) return w;
+  unsigned i = 0;
+  while (i + 1 < ch->mNumKeys && ch->mKeys[i + 1].mTime <= ticks) ++i;
+  const aiMeshMorphKey& k0 = ch->mKeys[i];
+  double a = 0;
+  if (i + 1 < ch->mNumKeys && ticks > k0.mTime) {
+    const double span = ch->mKeys[i + 1].mTime - k0.mTime;
+    a = span > 0 ? std::min(1.0, (ticks - k0.mTime) / span) : 0.0;
+  }
+  for (unsigned j = 0; j < k0.mNumValuesAndWeights; ++j) w[k0.mValues[j]] += (1 - a) * k0.mWeights[j];
+  if (a > 0) {
+    const aiMeshMorphKey& k1 = ch->mKeys[i + 1];
+    for (unsigned j = 0; j < k1.mNumValuesAndWeights; ++j) w[k1.mValues[j]] += a * k1.mWeights[j];
+  }
+  return w;
+}
+
 // Global transform of every node at `ticks` (anim may be null: the rest pose).
 void node_globals(const aiNode* n, const aiMatrix4x4& parent, const std::map<std::string, const aiNodeAnim*>& ch,
                   double ticks, std::map<const aiNode*, aiMatrix4x4>& out) {
@@ -82,7 +102,8 @@ void node_globals(const aiNode* n, const aiMatrix4x4& parent, const std::map<std
 // All triangle-mesh instances of the scene posed at `ticks`, concatenated: positions (V*3)
 // and, when faces != null, the triangles.
 void pose_scene(const aiScene* s, const std::map<std::string, const aiNodeAnim*>& ch, double ticks,
-                std::vector<float>& pos, std::vector<Tri>* faces) {
+                std::vector<float>& pos, std::vector<Tri>* faces,
+                const std::map<std::string, const aiMeshMorphAnim*>& morph = {}) {
   std::map<const aiNode*, aiMatrix4x4> G;
   node_globals(s->mRootNode, aiMatrix4x4(), ch, ticks, G);
   std::map<std::string, const aiNode*> by_name;
@@ -94,6 +115,20 @@ void pose_scene(const aiScene* s, const std::map<std::string, const aiNodeAnim*>
     const aiMesh* m = s->mMeshes[mi];
     if (!(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     const int32_t base = static_cast<int32_t>(pos.size() / 3);
+    // Morph targets first (glTF-style: base + sum_i w_i (target_i - base)), then skinning.
+    std::vector<aiVector3D> rest(m->mVertices, m->mVertices + m->mNumVertices);
+    if (m->mNumAnimMeshes > 0 && !morph.empty()) {
+      auto it = morph.find(node->mName.C_Str());
+      if (it == morph.end()) it = morph.find(m->mName.C_Str());
+      if (it != morph.end())
+        for (const auto& [target, w] : morph_weights(it->second, ticks)) {
+          if (target >= m->mNumAnimMeshes || w == 0) continue;
+          const aiAnimMesh* am = m->mAnimMeshes[target];
+          if (!am->mVertices || am->mNumVertices != m->mNumVertices) continue;
+          for (unsigned v = 0; v < m->mNumVertices; ++v)
+            rest[v] += (am->mVertices[v] - m->mVertices[v]) * static_cast<float>(w);
+        }
+    }
     std::vector<aiVector3D> out(m->mNumVertices, aiVector3D(0, 0, 0));
     std::vector<float> wsum(m->mNumVertices, 0.f);
     for (unsigned b = 0; b < m->mNumBones; ++b) {
@@ -104,7 +139,7 @@ void pose_scene(const aiScene* s, const std::map<std::string, const aiNodeAnim*>
       for (unsigned k = 0; k < bone->mNumWeights; ++k) {
         const aiVertexWeight& w = bone->mWeights[k];
         if (w.mVertexId >= m->mNumVertices) continue;
-        out[w.mVertexId] += (M * m->mVertices[w.mVertexId]) * w.mWeight;
+        out[w.mVertexId] += (M * rest[w.mVertexId]) * w.mWeight;
         wsum[w.mVertexId] += w.mWeight;
       }
     }
@@ -112,7 +147,7 @@ void pose_scene(const aiScene* s, const std::map<std::string, const aiNodeAnim*>
     for (unsigned v = 0; v < m->mNumVertices; ++v) {
       aiVector3D p;
       if (wsum[v] > 1e-6f) p = out[v] / wsum[v];
-      else p = Gm * m->mVertices[v];
+      else p = Gm * rest[v];
       pos.push_back(p.x), pos.push_back(p.y), pos.push_back(p.z);
     }
     if (faces)
@@ -201,7 +236,8 @@ nlohmann::json describe_asset(const std::string& path) {
     const double tps = a->mTicksPerSecond > 0 ? a->mTicksPerSecond : 25.0;
     j["animations"].push_back({{"index", i}, {"name", a->mName.C_Str()}, {"duration_ticks", a->mDuration},
                                {"ticks_per_second", tps}, {"seconds", a->mDuration / tps},
-                               {"channels", a->mNumChannels}, {"mesh_channels", a->mNumMeshChannels}});
+                               {"channels", a->mNumChannels}, {"mesh_channels", a->mNumMeshChannels},
+                               {"morph_channels", a->mNumMorphMeshChannels}});
   }
   if (is_md2(path)) j["keyframes"] = md2_frame_count(path);
   return j;
@@ -240,9 +276,16 @@ MeshSequence import_asset(const std::string& path, const ImportOptions& opt, Imp
     const aiScene* s = read_scene(imp, path, kFlags | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights);
     const aiAnimation* anim = pick_animation(s, opt.animation, path);
     std::map<std::string, const aiNodeAnim*> ch;
+    std::map<std::string, const aiMeshMorphAnim*> morph;
     double tps = 25, duration = 0;
     if (anim) {
       for (unsigned i = 0; i < anim->mNumChannels; ++i) ch[anim->mChannels[i]->mNodeName.C_Str()] = anim->mChannels[i];
+      for (unsigned i = 0; i < anim->mNumMorphMeshChannels; ++i) {
+        // Named after the node (glTF: "node*mesh" in some versions) or the mesh.
+        std::string name = anim->mMorphMeshChannels[i]->mName.C_Str();
+        morph[name] = anim->mMorphMeshChannels[i];
+        if (name.find('*') != std::string::npos) morph[name.substr(0, name.find('*'))] = anim->mMorphMeshChannels[i];
+      }
       tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
       duration = anim->mDuration;
     }
@@ -254,7 +297,7 @@ MeshSequence import_asset(const std::string& path, const ImportOptions& opt, Imp
     seq.num_frames = static_cast<int64_t>(range.size());
     for (size_t i = 0; i < range.size(); ++i) {
       const double ticks = std::min(duration, range[i] / fps * tps);
-      pose_scene(s, ch, ticks, pos, i == 0 ? &faces : nullptr);
+      pose_scene(s, ch, ticks, pos, i == 0 ? &faces : nullptr, morph);
       if (i == 0) {
         seq.num_vertices = static_cast<int64_t>(pos.size() / 3);
         seq.positions.reserve(pos.size() * range.size());
@@ -265,11 +308,13 @@ MeshSequence import_asset(const std::string& path, const ImportOptions& opt, Imp
     seq.attrs = {{"source", path}, {"fps", fps},
                  {"animation", anim ? std::string(anim->mName.C_Str()) : std::string()},
                  {"first_frame", range.front()}, {"frame_stride", opt.stride}, {"source_frames", total}};
-    rep.kind = anim ? "skinned" : "static";
-    if (anim && (anim->mNumMeshChannels > 0 || anim->mNumMorphMeshChannels > 0))
+    rep.kind = anim ? "animated" : "static";
+    if (anim && anim->mNumMeshChannels > 0)
       rep.warnings.push_back("animation '" + std::string(anim->mName.C_Str()) +
-                             "' has vertex/morph-target channels, which are not evaluated (only bones and nodes)");
-    if (anim && anim->mNumChannels == 0) rep.warnings.push_back("the animation moves no node: every frame is the same");
+                             "' has vertex-animation mesh channels, which are not evaluated (bones, nodes and morph "
+                             "targets are)");
+    if (anim && anim->mNumChannels == 0 && anim->mNumMorphMeshChannels == 0)
+      rep.warnings.push_back("the animation moves no node: every frame is the same");
   }
   finish(seq, opt, &rep, path);
   if (report) *report = rep;

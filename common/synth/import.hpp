@@ -1,8 +1,8 @@
 // Real assets to mesh sequences through assimp: vertex-animated MD2 (one keyframe per
 // import), skinned formats (X, FBX, glTF, Collada: the chosen animation's channels are
 // evaluated at a frame rate and the meshes skinned with linear blend skinning here, since
-// assimp gives bones and channels, not poses), static meshes, and lists of per-frame
-// OBJ/PLY/OFF files with one topology.
+// assimp gives bones and channels, not poses; glTF morph-target weights are applied before
+// skinning), static meshes, and lists of per-frame OBJ/PLY/OFF files with one topology.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -29,7 +29,7 @@ struct ImportReport {
   int64_t merged_vertices = 0;
   int64_t dropped_faces = 0;
   int64_t flipped_faces = 0;
-  std::string kind;  // "md2", "skinned", "static", "mesh-list"
+  std::string kind;  // "md2", "animated" (bones, nodes, morph targets), "static", "mesh-list"
   std::vector<std::string> warnings;  // for the program to print
 };
 

@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
         for (const auto& a : j["animations"])
           std::cout << "  animation " << a["index"] << " '" << a["name"].get<std::string>() << "': " << a["seconds"]
                     << " s (" << a["duration_ticks"] << " ticks at " << a["ticks_per_second"] << "/s), "
-                    << a["channels"] << " channels\n";
+                    << a["channels"] << " channels" << (a["morph_channels"].get<int>() ? ", " + a["morph_channels"].dump() + " morph-target channels" : "") << "\n";
         if (j["animations"].empty() && !j.contains("keyframes")) std::cout << "  no animations (imports as one frame)\n";
       }
       return;

@@ -57,6 +57,15 @@ PY
   ! cmp -s <(head -c 20000 run.anime) <(head -c 20000 walk.anime)
 }
 
+@test "anim-import evaluates glTF morph targets (AnimatedMorphCube)" {
+  run anim-import "$ASSIMP_MODELS/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf" --fps 10 -o cube.anime
+  [ "$status" -eq 0 ]
+  python3 "$STATS" cube.anime >stats.json
+  python3 -c "import json; s = json.load(open('stats.json')); assert s['frames'] > 30 and s['disp_ratio'] > 0.1, s"
+  anim-info --json cube.anime >info.json
+  [ "$(json_get info.json '["topology"]["closed"]')" = True ]
+}
+
 @test "anim-import writes HDF5 with source, fps and animation attributes (also to stdout)" {
   run bash -c "anim-import '$WUSON' --animation Wuson_Walk --end 3 -o - --quiet > walk.h5"
   [ "$status" -eq 0 ]
