@@ -112,10 +112,26 @@ struct Writer::Impl {
   Handle file;
   Impl(const std::string& p, bool force) : path(p), out(p, force) {}
 
-  Handle create_props() const {
-    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    H5Pset_create_intermediate_group(lcpl.get(), 1);
-    return lcpl;
+  // Objects carry no timestamps, so the same data always gives the same bytes.
+  Handle create_props() {
+    ensure_parents();
+    return Handle(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  }
+  std::string pending_name;  // the object about to be created (its parent groups are made first)
+  void ensure_parents() {
+    size_t pos = 0;
+    while ((pos = pending_name.find('/', pos + 1)) != std::string::npos) {
+      const std::string prefix = pending_name.substr(0, pos);
+      if (prefix.empty() || H5Lexists(file.get(), prefix.c_str(), H5P_DEFAULT) > 0) continue;
+      Handle gcpl = untimed(H5P_GROUP_CREATE);
+      Handle g(H5Gcreate2(file.get(), prefix.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+      if (!g.valid()) throw Failure("cannot create group " + prefix + " (" + path + ")");
+    }
+  }
+  static Handle untimed(hid_t cls) {
+    Handle p(H5Pcreate(cls), H5Pclose);
+    H5Pset_obj_track_times(p.get(), 0);
+    return p;
   }
 
   template <class T>
@@ -125,7 +141,7 @@ struct Writer::Impl {
     Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
                                : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                  H5Sclose);
-    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    Handle dcpl = untimed(H5P_DATASET_CREATE);
     // Large arrays are chunked along the first axis (~1 MiB chunks) and compressed.
     if (!shape.empty() && n * static_cast<int64_t>(sizeof(T)) > (1 << 16) && shape[0] > 0) {
       std::vector<hsize_t> chunk(dims);
@@ -136,6 +152,7 @@ struct Writer::Impl {
       H5Pset_shuffle(dcpl.get());
       H5Pset_deflate(dcpl.get(), 4);
     }
+    pending_name = name;
     Handle lcpl = create_props();
     Handle ds(H5Dcreate2(file.get(), name.c_str(), mem_type<T>(), space.get(), lcpl.get(), dcpl.get(),
                          H5P_DEFAULT),
@@ -181,8 +198,10 @@ void Writer::write_strings(const std::string& name, const std::vector<std::strin
   hsize_t dim = v.size();
   Handle space(H5Screate_simple(1, &dim, nullptr), H5Sclose);
   Handle type = string_type();
+  impl_->pending_name = name;
   Handle lcpl = impl_->create_props();
-  Handle ds(H5Dcreate2(impl_->file.get(), name.c_str(), type.get(), space.get(), lcpl.get(), H5P_DEFAULT,
+  Handle dcpl = Impl::untimed(H5P_DATASET_CREATE);
+  Handle ds(H5Dcreate2(impl_->file.get(), name.c_str(), type.get(), space.get(), lcpl.get(), dcpl.get(),
                        H5P_DEFAULT),
             H5Dclose);
   if (!ds.valid()) throw Failure("cannot create dataset " + name + " (" + path() + ")");
@@ -192,8 +211,10 @@ void Writer::write_strings(const std::string& name, const std::vector<std::strin
 
 void Writer::create_group(const std::string& name) {
   if (H5Lexists(impl_->file.get(), name.c_str(), H5P_DEFAULT) > 0) return;
+  impl_->pending_name = name;
   Handle lcpl = impl_->create_props();
-  Handle g(H5Gcreate2(impl_->file.get(), name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  Handle gcpl = Impl::untimed(H5P_GROUP_CREATE);
+  Handle g(H5Gcreate2(impl_->file.get(), name.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose);
   if (!g.valid()) throw Failure("cannot create group " + name + " (" + path() + ")");
 }
 

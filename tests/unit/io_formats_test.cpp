@@ -186,6 +186,22 @@ TEST(H5, AtomicWritesLeaveNothingOnFailureAndRefuseOverwrite) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path()), {}), 1);
 }
 
+TEST(H5, SameDataGivesSameBytes) {
+  // No object timestamps: a file written twice, a second apart, is byte-identical.
+  test::TempDir dir;
+  for (const char* name : {"a.h5", "b.h5"}) {
+    h5::Writer w(dir.file(name), prov(), false);
+    std::vector<float> v(100000, 0.5f);
+    w.write("network/layer0/weight", v.data(), {1000, 100});
+    w.write_strings("names", {"x"});
+    w.create_group("empty/group");
+    w.set_attr("network/layer0/weight", "note", "n");
+    w.commit();
+    if (name[0] == 'a') sleep(1);
+  }
+  EXPECT_EQ(bytes_of(dir.file("a.h5")), bytes_of(dir.file("b.h5")));
+}
+
 TEST(H5, StdoutImageReadsBackAsFile) {
   test::TempDir dir;
   const std::string captured = dir.file("stdout.bin");
