@@ -46,19 +46,19 @@ dataset_shape() {
   [[ "$output" == *"energy kept per layer"* && "$output" == *"before"*"after"* ]]
   anim-info --json shape-dict.h5 > info.json
   [ "$(json_get info.json '["format"]')" = dnf.shape-dict ]
-  # tiny: code 16, width 64, input 16 + 27 = 43, k 32, r 16 -> [16, 48, 48, 48, 37, 48, 48, 48, 48, 17]
-  [ "$(json_get report.json '["token_lengths"]')" = "[16, 48, 48, 48, 37, 48, 48, 48, 48, 17]" ]
-  [ "$(dataset_shape shape-dict.h5 features)" = "[3, 406]" ]
+  # tiny: code 16, width 64, input 16 + 27 = 43, k 48, r 32 -> [16, 43+32, 80, 80, 21+32, 80, 80, 80, 80, 1+32]
+  [ "$(json_get report.json '["token_lengths"]')" = "[16, 75, 80, 80, 53, 80, 80, 80, 80, 33]" ]
+  [ "$(dataset_shape shape-dict.h5 features)" = "[3, 657]" ]
   [ "$(dataset_shape shape-dict.h5 codes)" = "[3, 16]" ]
   [ "$(dataset_shape shape-dict.h5 names)" = "[3]" ]
-  [ "$(dataset_shape shape-dict.h5 dictionary/layer0/U)" = "[64, 32]" ]
+  [ "$(dataset_shape shape-dict.h5 dictionary/layer0/U)" = "[64, 43]" ]
   [ "$(dataset_shape shape-dict.h5 dictionary/layer3/Vt)" = "[21, 64]" ]
-  [ "$(dataset_shape shape-dict.h5 dictionary/layer8/Ru)" = "[1, 16]" ]
+  [ "$(dataset_shape shape-dict.h5 dictionary/layer8/Ru)" = "[1, 32]" ]
   [ "$(dataset_shape shape-dict.h5 quality/after)" = "[3]" ]
   [ "$(dataset_shape shape-dict.h5 energy)" = "[9]" ]
   [ "$(json_get report.json '["quality"]["metric"]')" = sdf_l1_clamped ]
   python3 -c 'import json,sys; q=json.load(open(sys.argv[1]))["quality"]; assert 0 < q["after"] < 0.2 and 0 < q["field"] < 0.2, q' report.json
-  [ "$(json_get info.json '["attributes"]["config"]["k"]')" = 32 ]
+  [ "$(json_get info.json '["attributes"]["config"]["k"]')" = 48 ]
 }
 
 @test "svd-compress tiny motion field: features [I, F, D] and shape codes; overrides reach motion_dict" {
@@ -69,9 +69,9 @@ dataset_shape() {
   [ "$(json_get info.json '["format"]')" = dnf.motion-dict ]
   [ "$(json_get info.json '["attributes"]["config"]["k"]')" = 16 ]
   [ "$(json_get info.json '["attributes"]["config"]["loss"]')" = l1 ]
-  # code 8; input 16 + 8 + 27 = 51; k 16, r 16 -> [8, 32, 32, 32, 29, 32, 32, 32, 32, 19]
-  [ "$(json_get report.json '["token_lengths"]')" = "[8, 32, 32, 32, 29, 32, 32, 32, 32, 19]" ]
-  [ "$(dataset_shape motion-dict.h5 features)" = "[3, 4, 280]" ]
+  # code 8; input 16 + 8 + 27 = 51; k 16, r 32 -> [8, 48, 48, 48, 13+32, 48, 48, 48, 48, 3+32]
+  [ "$(json_get report.json '["token_lengths"]')" = "[8, 48, 48, 48, 45, 48, 48, 48, 48, 35]" ]
+  [ "$(dataset_shape motion-dict.h5 features)" = "[3, 4, 424]" ]
   [ "$(dataset_shape motion-dict.h5 shape_codes)" = "[3, 16]" ]
   [ "$(dataset_shape motion-dict.h5 quality/after)" = "[3, 4]" ]
   [ "$(json_get report.json '["quality"]["metric"]')" = position_l1 ]

@@ -251,7 +251,7 @@ TEST(SvdCompress, FineTunedCoefficientsBeatTheCodeOnlyField) {
   nn::fit_shape(fit);
 
   CompressJob job = job_for("shape", fit.output, samples, dir.file("dict.h5"));
-  // The preset's k and r (tiny: 32 and 16 of width 64, the paper's proportions), more steps.
+  // The preset's k and r (tiny: 48 and 32 of width 64, the paper's proportions), more steps.
   job.settings.epochs = 100;
   job.settings.batch_instances = 1;
   job.settings.lr = 5e-3;
@@ -262,7 +262,7 @@ TEST(SvdCompress, FineTunedCoefficientsBeatTheCodeOnlyField) {
   std::printf("%s\n", rep.quality.dump().c_str());
   RecordProperty("sdf_l1_field", std::to_string(rep.error_field));
   RecordProperty("sdf_l1_after", std::to_string(rep.error_after));
-  // Measured: clamped L1 0.0048 (field) -> 0.0030 (after); near surface 0.0054 -> 0.0035.
+  // Measured (tiny, k 48, r 32): clamped L1 0.0052 (field) -> 0.0032; near surface 0.0060 -> 0.0036.
   EXPECT_LT(rep.error_after, 0.8 * rep.error_field);
   EXPECT_LT(rep.quality["sdf_l1_near_surface"]["after"].get<double>(),
             0.8 * rep.quality["sdf_l1_near_surface"]["field"].get<double>());
