@@ -110,7 +110,7 @@ int64_t count_parameters(const MotionModelConfig& c) {
                         layer_norm(w) + mlp(w);
   int64_t cond = 0;
   if (tokens) cond = projections(c.shape_layout, w, false) + layer_norm(w) + int64_t(c.shape_layout.size()) * w;
-  return projections(c.layout, w, true) + layer_norm(w) + n * w + c.window * w + cond + c.blocks * block +
+  return projections(c.layout, w, true) + layer_norm(w) + n * w + c.window * layout_size(c.layout) + cond + c.blocks * block +
          layer_norm(w) + heads(c.layout, w);
 }
 

@@ -133,7 +133,9 @@ MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : confi
   time = register_module("time", torch::nn::Linear(torch::nn::LinearOptions(kTimeTokenSize, w).bias(false)));
   norm_in = register_module("norm_in", layer_norm(w));
   position = register_parameter("position", torch::randn({n, w}) * 0.02);
-  frame = register_parameter("frame", torch::randn({c.window, w}) * 0.02);
+  // As the reference: a learned N(0, 1) per-frame embedding added to the noisy window in
+  // feature space, so frames are told apart from the first step (the projections are shared).
+  frame = register_parameter("frame", torch::randn({c.window, layout_size(c.layout)}));
   if (tokens) {
     condition_pieces = register_module("condition_pieces", PieceProjection(c.shape_layout, w));
     norm_condition = register_module("norm_condition", layer_norm(w));
@@ -150,8 +152,8 @@ torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const tor
                                              const torch::Tensor& condition) {
   const int64_t b = x_t.size(0), wf = x_t.size(1), w = config.width;
   auto tt = time(timestep_token(t)).view({b, 1, 1, w}).expand({b, wf, 1, w});
-  auto tok = torch::cat({pieces(x_t), tt}, 2);  // (B, W, P+1, w)
-  auto x = norm_in(tok) + position + frame.narrow(0, 0, wf).unsqueeze(1);
+  auto tok = torch::cat({pieces(x_t + frame.narrow(0, 0, wf)), tt}, 2);  // (B, W, P+1, w)
+  auto x = norm_in(tok) + position;
   torch::Tensor cond;
   if (config.condition == "tokens") cond = norm_condition(condition_pieces(condition)) + condition_position;  // (B, Ps, w)
   else cond = condition.narrow(1, 0, config.condition_dim()).unsqueeze(1);  // (B, 1, Ls): the shape code

@@ -89,7 +89,9 @@ struct MotionTransformerImpl : torch::nn::Module {
   PieceProjection pieces{nullptr}, condition_pieces{nullptr};
   torch::nn::Linear time{nullptr};
   torch::nn::LayerNorm norm_in{nullptr}, norm_condition{nullptr}, norm_out{nullptr};
-  torch::Tensor position, frame, condition_position;
+  torch::Tensor position;            // (P + 1, width)
+  torch::Tensor frame;               // (W, Dm), added to the noisy window
+  torch::Tensor condition_position;  // (Ps, width), tokens mode
   torch::nn::ModuleList blocks;
   PieceHeads heads{nullptr};
 };
