@@ -110,52 +110,75 @@ SdfGrid evaluate_sdf(const SdfFunction& field, const GridOptions& opt) {
     for (int i = 0; i < N - 1; i += s) cidx.push_back(i);
     cidx.push_back(N - 1);
     const int nc = static_cast<int>(cidx.size());
-    for (int a = 0; a < nc; ++a)
-      for (int b = 0; b < nc; ++b)
-        for (int c = 0; c < nc; ++c) eval.add(cidx[a], cidx[b], cidx[c]);
-    eval.flush();
-    out.stats.coarse_evaluations = eval.count();
-    // Which fine nodes to evaluate: every node of a refined cell that is not a coarse node.
-    std::vector<uint64_t> todo((static_cast<size_t>(N) * N * N + 63) / 64, 0);
-    auto bit = [&](int i, int j, int k) { return (static_cast<size_t>(i) * N + j) * N + k; };
-    auto acc = all->getConstAccessor();
-    for (int a = 0; a + 1 < nc; ++a)
-      for (int b = 0; b + 1 < nc; ++b)
-        for (int c = 0; c + 1 < nc; ++c) {
-          ++out.stats.coarse_cells;
-          bool neg = false, pos = false;
-          float mn = std::numeric_limits<float>::max();
-          for (int corner = 0; corner < 8; ++corner) {
-            const float v = acc.getValue(openvdb::Coord(cidx[a + (corner & 1)], cidx[b + ((corner >> 1) & 1)],
-                                                        cidx[c + ((corner >> 2) & 1)]));
-            (v < 0 ? neg : pos) = true;
-            mn = std::min(mn, std::abs(v));
-          }
-          const double dx = (cidx[a + 1] - cidx[a]) * h, dy = (cidx[b + 1] - cidx[b]) * h,
-                       dz = (cidx[c + 1] - cidx[c]) * h;
-          const double threshold = opt.safety * (0.5 * std::sqrt(dx * dx + dy * dy + dz * dz) + 3.0 * h);
-          if (!(neg && pos) && mn > threshold) continue;
-          ++out.stats.refined_cells;
-          for (int i = cidx[a]; i <= cidx[a + 1]; ++i)
-            for (int j = cidx[b]; j <= cidx[b + 1]; ++j)
-              for (int k = cidx[c]; k <= cidx[c + 1]; ++k) {
-                const size_t q = bit(i, j, k);
-                todo[q >> 6] |= uint64_t(1) << (q & 63);
-              }
-        }
+    // Evaluated nodes, so no node is evaluated twice.
+    std::vector<uint64_t> done((static_cast<size_t>(N) * N * N + 63) / 64, 0);
+    auto visit = [&](int i, int j, int k) {
+      const size_t q = (static_cast<size_t>(i) * N + j) * N + k;
+      const uint64_t bit = uint64_t(1) << (q & 63);
+      if (done[q >> 6] & bit) return;
+      done[q >> 6] |= bit;
+      eval.add(i, j, k);
+    };
+    struct Box {
+      int lo[3], hi[3];
+    };
+    std::vector<Box> cells;
     for (int a = 0; a < nc; ++a)
       for (int b = 0; b < nc; ++b)
         for (int c = 0; c < nc; ++c) {
-          const size_t q = bit(cidx[a], cidx[b], cidx[c]);
-          todo[q >> 6] &= ~(uint64_t(1) << (q & 63));
+          visit(cidx[a], cidx[b], cidx[c]);
+          if (a + 1 < nc && b + 1 < nc && c + 1 < nc)
+            cells.push_back({{cidx[a], cidx[b], cidx[c]}, {cidx[a + 1], cidx[b + 1], cidx[c + 1]}});
         }
-    for (size_t w = 0; w < todo.size(); ++w)
-      for (uint64_t m = todo[w]; m; m &= m - 1) {
-        const size_t q = w * 64 + __builtin_ctzll(m);
-        eval.add(static_cast<int>(q / (static_cast<size_t>(N) * N)), static_cast<int>((q / N) % N),
-                 static_cast<int>(q % N));
-      }
     eval.flush();
+    out.stats.coarse_evaluations = eval.count();
+    out.stats.coarse_cells = static_cast<int64_t>(cells.size());
+    // Octree refinement: keep the cells the bound says may hold band nodes, split each in
+    // halves per axis, evaluate the new corners; a node within the band of the surface stays
+    // inside a kept cell at every level (its nearest corner is within half that cell's
+    // diagonal), down to cells of one voxel whose corners are all evaluated.
+    auto acc = all->getConstAccessor();
+    bool top = true;
+    while (!cells.empty()) {
+      std::vector<Box> next;
+      for (const Box& box : cells) {
+        bool neg = false, pos = false;
+        float mn = std::numeric_limits<float>::max();
+        for (int corner = 0; corner < 8; ++corner) {
+          const float v = acc.getValue(openvdb::Coord(corner & 1 ? box.hi[0] : box.lo[0],
+                                                      corner & 2 ? box.hi[1] : box.lo[1],
+                                                      corner & 4 ? box.hi[2] : box.lo[2]));
+          (v < 0 ? neg : pos) = true;
+          mn = std::min(mn, std::abs(v));
+        }
+        const double dx = (box.hi[0] - box.lo[0]) * h, dy = (box.hi[1] - box.lo[1]) * h,
+                     dz = (box.hi[2] - box.lo[2]) * h;
+        const double threshold = opt.safety * (0.5 * std::sqrt(dx * dx + dy * dy + dz * dz) + 3.0 * h);
+        if (!(neg && pos) && mn > threshold) continue;
+        if (top) ++out.stats.refined_cells;
+        int cut[3][3], parts[3];
+        for (int ax = 0; ax < 3; ++ax) {
+          const int e = box.hi[ax] - box.lo[ax];
+          parts[ax] = e > 1 ? 2 : 1;
+          cut[ax][0] = box.lo[ax];
+          cut[ax][1] = e > 1 ? box.lo[ax] + (e + 1) / 2 : box.hi[ax];
+          cut[ax][2] = box.hi[ax];
+        }
+        for (int a = 0; a < parts[0]; ++a)
+          for (int b = 0; b < parts[1]; ++b)
+            for (int c = 0; c < parts[2]; ++c) {
+              const Box sub{{cut[0][a], cut[1][b], cut[2][c]}, {cut[0][a + 1], cut[1][b + 1], cut[2][c + 1]}};
+              for (int corner = 0; corner < 8; ++corner)
+                visit(corner & 1 ? sub.hi[0] : sub.lo[0], corner & 2 ? sub.hi[1] : sub.lo[1],
+                      corner & 4 ? sub.hi[2] : sub.lo[2]);
+              if (sub.hi[0] - sub.lo[0] > 1 || sub.hi[1] - sub.lo[1] > 1 || sub.hi[2] - sub.lo[2] > 1)
+                next.push_back(sub);
+            }
+      }
+      eval.flush();
+      cells.swap(next);
+      top = false;
+    }
     out.stats.fine_evaluations = eval.count() - out.stats.coarse_evaluations;
   }
   out.stats.evaluations = eval.count();

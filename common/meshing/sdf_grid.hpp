@@ -3,9 +3,9 @@
 // dictionary networks, analytic test shapes and benchmarks.
 //
 // Sparse evaluation: the field is first evaluated on a coarse lattice (every `coarse_stride`-th
-// node); only coarse cells whose corners change sign or where some corner has
-// |value| <= safety * (half the cell diagonal + the 3-voxel band) are evaluated at full
-// resolution. For a distance function, clamped or not (the shape field is trained on
+// node); then, octree-style, cells whose corners change sign or where some corner has
+// |value| <= safety * (half the cell diagonal + the 3-voxel band) are split in halves and the
+// new corners evaluated, level by level down to single voxels. For a distance function, clamped or not (the shape field is trained on
 // clamp(sdf, +-0.1)), this finds every fine node within the band: such a node lies in some cell
 // whose nearest corner is within half a diagonal, so that corner's |value| is within the bound,
 // as long as the bound stays below the clamp. Hence `max_threshold` (0.09) picks the stride.

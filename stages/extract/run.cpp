@@ -1,0 +1,272 @@
+// extract's work (see run.hpp).
+#include "stages/extract/run.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "common/cli/program.hpp"
+#include "common/dictionary/evaluate.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/error.hpp"
+#include "common/io/mesh_io.hpp"
+#include "common/io/vdb.hpp"
+#include "common/meshing/extract.hpp"
+
+namespace dnf::extract {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Sample {
+  std::string name;
+  std::vector<float> shape;                // shape feature (Ds)
+  std::vector<float> motion_shape;         // what the motion network gets as z_s (code or feature)
+  std::vector<std::vector<float>> motion;  // per frame (Dm)
+};
+
+std::string file_stem(const std::string& name) {
+  std::string s = name.empty() ? "sample" : name;
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
+  return s;
+}
+
+std::vector<Sample> generated_samples(const Job& job, const dictionary::Dictionary& sd,
+                                      const dictionary::Dictionary* md) {
+  h5::Reader r(job.input);
+  r.expect_format("dnf.generated", 1);
+  const auto shape = r.read_f32("shape_features", {-1, sd.feature_dim()});
+  const int64_t N = shape.dim(0);
+  std::vector<std::string> names;
+  if (r.has("names")) names = r.read_strings("names", N);
+  else
+    for (int64_t i = 0; i < N; ++i) names.push_back("sample" + std::to_string(i));
+  h5::Array<float> motion;
+  if (md) {
+    if (!r.has("motion_features"))
+      throw InputError("no motion_features to apply the motion dictionary to", job.input);
+    motion = r.read_f32("motion_features", {N, -1, md->feature_dim()});
+  } else if (r.has("motion_features")) {
+    cli::info("extract: no --motion-dict: writing shapes only (one frame each)");
+  }
+  std::vector<Sample> out(N);
+  const int64_t Ds = sd.feature_dim();
+  for (int64_t i = 0; i < N; ++i) {
+    out[i].name = names[i];
+    out[i].shape.assign(shape.data.begin() + i * Ds, shape.data.begin() + (i + 1) * Ds);
+    out[i].motion_shape = out[i].shape;  // the motion network reads its first Ls values (z_s)
+    if (md) {
+      const int64_t T = motion.dim(1), Dm = motion.dim(2);
+      for (int64_t t = 0; t < T; ++t) {
+        const float* p = motion.data.data() + (i * T + t) * Dm;
+        out[i].motion.emplace_back(p, p + Dm);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<Sample> instance_samples(const dictionary::Dictionary& sd, const dictionary::Dictionary* md) {
+  std::map<std::string, int64_t> motion_index;
+  if (md)
+    for (int64_t j = 0; j < md->num_instances(); ++j) motion_index[md->names()[j]] = j;
+  std::vector<Sample> out;
+  for (int64_t i = 0; i < sd.num_instances(); ++i) {
+    Sample s;
+    s.name = sd.names()[i];
+    s.shape = sd.feature(i);
+    if (md) {
+      const auto it = motion_index.find(s.name);
+      if (it == motion_index.end()) {
+        cli::warn("extract: " + s.name + " has no motion instance in " + md->path() + ": skipped");
+        continue;
+      }
+      s.motion_shape = md->shape_code(it->second);  // the frozen z_s the motion field was fitted with
+      for (int64_t f = 0; f < md->num_frames(); ++f) s.motion.push_back(md->feature(it->second, f));
+    }
+    out.push_back(std::move(s));
+  }
+  if (out.empty()) throw InputError("no instance has both a shape and a motion feature", sd.path());
+  return out;
+}
+
+std::vector<Sample> select(std::vector<Sample> all, const std::string& only, int64_t limit) {
+  if (!only.empty()) {
+    std::vector<Sample> keep;
+    size_t start = 0;
+    while (start <= only.size()) {
+      const size_t end = std::min(only.find(',', start), only.size());
+      const std::string key = only.substr(start, end - start);
+      start = end + 1;
+      if (key.empty()) continue;
+      auto it = std::find_if(all.begin(), all.end(), [&](const Sample& s) { return s.name == key; });
+      if (it == all.end() && std::all_of(key.begin(), key.end(), ::isdigit) && std::stoll(key) < (int64_t)all.size())
+        it = all.begin() + std::stoll(key);
+      if (it == all.end()) throw UsageError("--only: no sample named or numbered '" + key + "'");
+      keep.push_back(*it);
+    }
+    all = std::move(keep);
+  }
+  if (limit > 0 && (int64_t)all.size() > limit) all.resize(limit);
+  return all;
+}
+
+double max_vertex_difference(const MeshSequence& a, const Mesh& b) {
+  if (a.num_vertices != b.num_vertices() || a.num_faces() != b.num_faces()) return -1;
+  double d = 0;
+  for (int64_t v = 0; v < a.num_vertices; ++v)
+    for (int k = 0; k < 3; ++k) d = std::max<double>(d, std::abs(a.frame(0)[3 * v + k] - b.vertices[v][k]));
+  return d;
+}
+
+}  // namespace
+
+json run(const Job& job) {
+  dictionary::configure_evaluation_threads(job.threads);
+  const dictionary::Dictionary sd(job.shape_dict);
+  if (sd.kind() != "shape") throw InputError("is a " + sd.kind() + " dictionary, --shape-dict needs a shape one", job.shape_dict);
+  std::unique_ptr<dictionary::Dictionary> md;
+  if (!job.motion_dict.empty()) {
+    md = std::make_unique<dictionary::Dictionary>(job.motion_dict);
+    if (md->kind() != "motion")
+      throw InputError("is a " + md->kind() + " dictionary, --motion-dict needs a motion one", job.motion_dict);
+  }
+  std::vector<Sample> samples = select(job.instances ? instance_samples(sd, md.get()) : generated_samples(job, sd, md.get()),
+                                       job.only, job.limit);
+
+  std::array<double, 3> translation{0, 0, 0};
+  double scale = 1;
+  if (!job.denormalize.empty()) {
+    const h5::Reader r(job.denormalize);
+    if (!r.has_attr("", "normalization_translation") || !r.has_attr("", "normalization_scale"))
+      throw InputError("no normalization_translation / normalization_scale attributes", job.denormalize);
+    const json t = r.attr("", "normalization_translation");
+    for (int k = 0; k < 3; ++k) translation[k] = t.at(k).get<double>();
+    scale = r.attr("", "normalization_scale").get<double>();
+  }
+  if (job.frames_format != "none" && job.frames_format != "obj" && job.frames_format != "ply")
+    throw UsageError("--frames-format must be none, obj or ply (got '" + job.frames_format + "')");
+
+  // Refuse existing outputs before any heavy work.
+  fs::create_directories(job.outdir);
+  auto out_path = [&](const std::string& stem, const std::string& ext) { return (fs::path(job.outdir) / (stem + ext)).string(); };
+  std::vector<std::string> stems;
+  for (const auto& s : samples) {
+    std::string stem = file_stem(s.name);
+    while (std::count(stems.begin(), stems.end(), stem)) stem += "_";
+    stems.push_back(stem);
+    io::check_output_path(out_path(stem, ".anime"), job.force);
+    if (job.write_glb) io::check_output_path(out_path(stem, ".glb"), job.force);
+    if (job.write_vdb) io::check_output_path(out_path(stem, ".vdb"), job.force);
+  }
+  io::check_output_path(out_path("manifest", ".tsv"), job.force);
+  io::check_output_path(out_path("extract", ".json"), job.force);
+
+  json per = json::array();
+  std::string manifest = "file\tname\tframes\tvertices\tfaces\tevaluations\tdense_evaluations\n";
+  int64_t total_evals = 0, total_dense = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const Sample& s = samples[i];
+    const double t0 = cli::now_seconds();
+    meshing::GridOptions grid = job.grid;
+    grid.where = job.instances ? job.shape_dict + ": " + s.name : job.input + ": " + s.name;
+    meshing::SdfFunction shape = [&](const float* xyz, int64_t n, float* sdf) {
+      const std::vector<float> v = sd.shape_sdf(s.shape, xyz, n);
+      std::copy(v.begin(), v.end(), sdf);
+    };
+    std::vector<meshing::PointMap> frames;
+    for (size_t t = 0; t < s.motion.size(); ++t)
+      frames.push_back([&, t](const float* xyz, int64_t n, float* out) {
+        const std::vector<float> p = md->motion_positions(s.motion_shape, s.motion[t], xyz, n);
+        std::copy(p.begin(), p.end(), out);
+      });
+    meshing::Extracted e = meshing::extract_sequence(shape, frames, grid);
+    const auto& st = e.level_set.stats;
+    json entry = {{"name", s.name},
+                  {"file", stems[i] + ".anime"},
+                  {"frames", e.sequence.num_frames},
+                  {"vertices", e.sequence.num_vertices},
+                  {"faces", e.sequence.num_faces()},
+                  {"resolution", grid.resolution},
+                  {"sparse", grid.sparse},
+                  {"coarse_stride", st.stride},
+                  {"evaluations", st.evaluations},
+                  {"coarse_evaluations", st.coarse_evaluations},
+                  {"fine_evaluations", st.fine_evaluations},
+                  {"dense_evaluations", st.dense_evaluations},
+                  {"evaluated_fraction", double(st.evaluations) / double(st.dense_evaluations)},
+                  {"refined_cells", st.refined_cells},
+                  {"coarse_cells", st.coarse_cells},
+                  {"active_voxels", st.active_voxels},
+                  {"motion_evaluations", e.sequence.num_vertices * (int64_t)frames.size()},
+                  {"shape_seconds", st.seconds},
+                  {"motion_seconds", e.motion_seconds}};
+    total_evals += st.evaluations;
+    total_dense += st.dense_evaluations;
+    if (job.compare_dense && grid.sparse) {
+      meshing::GridOptions dense = grid;
+      dense.sparse = false;
+      const meshing::SdfGrid g = meshing::evaluate_sdf(shape, dense);
+      const Mesh m = meshing::mesh_level_set(*g.grid, 0.0, grid.where);
+      const double diff = max_vertex_difference(e.sequence, m);
+      entry["dense_check"] = {{"evaluations", g.stats.evaluations},
+                              {"seconds", g.stats.seconds},
+                              {"same_topology", diff >= 0},
+                              {"max_vertex_difference", diff}};
+      if (diff < 0 || diff > 1e-4)
+        cli::warn("extract: " + s.name + ": the sparse mesh differs from the dense one (max vertex difference " +
+                  std::to_string(diff) + "); try --safety 1.5");
+    }
+    MeshSequence& seq = e.sequence;
+    seq.attrs = {{"name", s.name}, {"source", "extract"}, {"normalized", job.denormalize.empty()}};
+    if (!job.denormalize.empty()) meshing::denormalize(seq, translation, scale);
+    io::write_sequence(out_path(stems[i], ".anime"), seq, job.prov, job.force, io::SequenceFormat::Anime);
+    if (job.frames_format != "none") {
+      const fs::path dir = fs::path(job.outdir) / stems[i];
+      fs::create_directories(dir);
+      for (int64_t f = 0; f < seq.num_frames; ++f) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "frame%03lld.", static_cast<long long>(f));
+        io::write_mesh((dir / (buf + job.frames_format)).string(), seq.mesh(f), job.force);
+      }
+    }
+    if (job.write_glb) {
+      meshing::GlbOptions glb = job.glb;
+      glb.name = s.name;
+      meshing::write_glb(out_path(stems[i], ".glb"), seq, glb, job.force);
+    }
+    if (job.write_vdb) {
+      io::write_level_set(out_path(stems[i], ".vdb"), e.level_set.grid, job.prov, job.force,
+                          {{"name", s.name},
+                           {"resolution", grid.resolution},
+                           {"voxel_size", e.level_set.voxel_size},
+                           {"evaluations", st.evaluations},
+                           {"space", "normalised [-1, 1]^3"}});
+    }
+    entry["seconds"] = cli::now_seconds() - t0;
+    cli::info("extract: " + s.name + ": " + std::to_string(seq.num_vertices) + " vertices, " +
+              std::to_string(seq.num_frames) + " frames, " + std::to_string(st.evaluations) + " of " +
+              std::to_string(st.dense_evaluations) + " grid points evaluated");
+    manifest += stems[i] + ".anime\t" + s.name + "\t" + std::to_string(seq.num_frames) + "\t" +
+                std::to_string(seq.num_vertices) + "\t" + std::to_string(seq.num_faces()) + "\t" +
+                std::to_string(st.evaluations) + "\t" + std::to_string(st.dense_evaluations) + "\n";
+    per.push_back(entry);
+  }
+  json summary = {{"format", "dnf.extract-report"},
+                  {"producer", job.prov.producer},
+                  {"command", job.prov.command},
+                  {"config", job.prov.config},
+                  {"samples", per},
+                  {"evaluations", total_evals},
+                  {"dense_evaluations", total_dense}};
+  const std::string text = summary.dump(2) + "\n";
+  io::write_all(out_path("extract", ".json"), std::vector<char>(text.begin(), text.end()), job.force);
+  io::write_all(out_path("manifest", ".tsv"), std::vector<char>(manifest.begin(), manifest.end()), job.force);
+  return summary;
+}
+
+}  // namespace dnf::extract
