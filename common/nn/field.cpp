@@ -43,8 +43,22 @@ torch::Tensor FieldMLPImpl::apply_output(const torch::Tensor& y) const {
   return config_.output == "tanh" ? torch::tanh(y) : y;
 }
 
-torch::Tensor FieldMLPImpl::forward(const torch::Tensor& code, const torch::Tensor& enc) {
+torch::ScalarType compute_type_for(const std::string& precision, torch::Device device) {
+  if (precision == "fp32") return torch::kFloat32;
+  if (precision == "bf16") return torch::kBFloat16;
+  if (precision == "auto") {
+    if (!device.is_cpu()) return torch::kFloat32;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512bf16") ? torch::kBFloat16 : torch::kFloat32;
+  }
+  throw UsageError("precision must be fp32, bf16 or auto (got " + precision + ")");
+}
+
+torch::Tensor FieldMLPImpl::forward(const torch::Tensor& code_in, const torch::Tensor& enc_in) {
   const int64_t C = config_.code_dim();
+  const auto ct = compute_;
+  auto cast = [ct](const torch::Tensor& t) { return t.scalar_type() == ct ? t : t.to(ct); };
+  const torch::Tensor code = cast(code_in), enc = cast(enc_in);
   TORCH_CHECK(code.dim() == 3 && code.size(2) == C, "FieldMLP: code must be (B, G, ", C, ")");
   TORCH_CHECK(enc.dim() == 3 && enc.size(2) == config_.encoding_dim() && enc.size(0) == code.size(0),
               "FieldMLP: enc must be (B, P, ", config_.encoding_dim(), ")");
@@ -57,7 +71,11 @@ torch::Tensor FieldMLPImpl::forward(const torch::Tensor& code, const torch::Tens
   };
   torch::Tensor h;
   for (int64_t l = 0; l < config_.num_layers(); ++l) {
-    const torch::Tensor W = weight(l), b = bias(l);
+    if (l == config_.depth) {  // the output layer in float32: cheap, and keeps the output precise
+      h = F::linear(h.to(torch::kFloat32), weight(l), bias(l));
+      break;
+    }
+    const torch::Tensor W = cast(weight(l)), b = cast(bias(l));
     if (l == 0) {
       h = input_part(W, 0, b);
     } else if (config_.has_skip() && l == config_.skip_layer) {

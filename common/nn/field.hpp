@@ -39,6 +39,10 @@ class FieldMLPImpl : public torch::nn::Module {
   torch::Tensor forward_flat(const torch::Tensor& input);
 
   const FieldConfig& config() const { return config_; }
+  // Precision of the hidden layers' matrix products: kFloat32 (default) or kBFloat16 (weights
+  // and activations cast per call; parameters, gradients and the output layer stay float32).
+  void set_compute_type(torch::ScalarType t) { compute_ = t; }
+  torch::ScalarType compute_type() const { return compute_; }
   // Layer l's weight with weight norm folded in (out, in), and its bias.
   torch::Tensor weight(int64_t l) const;
   torch::Tensor bias(int64_t l) const;
@@ -46,6 +50,7 @@ class FieldMLPImpl : public torch::nn::Module {
  private:
   torch::Tensor apply_output(const torch::Tensor& y) const;
   FieldConfig config_;
+  torch::ScalarType compute_ = torch::kFloat32;
   std::vector<WeightNormLinear> wn_;    // hidden layers when weight_norm
   std::vector<torch::nn::Linear> lin_;  // hidden layers without weight norm, and the output layer
 };
@@ -60,6 +65,10 @@ struct Field {
   std::vector<std::string> names;  // (I) sequence names
   std::vector<float> loss;     // per epoch
 };
+
+// "fp32" -> kFloat32, "bf16" -> kBFloat16, "auto" -> kBFloat16 on a CPU with native bf16
+// matrix instructions (AVX512-BF16/AMX), else kFloat32. UsageError for anything else.
+torch::ScalarType compute_type_for(const std::string& precision, torch::Device device);
 
 inline const char* field_format(const std::string& kind) {
   return kind == "motion" ? "dnf.motion-field" : "dnf.shape-field";

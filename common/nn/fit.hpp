@@ -21,6 +21,7 @@ struct FitSettings {
   int64_t lr_interval = 0;
   double clamp = 0.1;          // shape: SDF clamp of the L1 loss
   std::string loss = "l1";     // motion: "l1" | "mse"
+  std::string precision = "fp32";  // hidden-layer products: "fp32" | "bf16" | "auto" (see field.hpp)
   double code_reg = 1e-4;      // code regularisation weight ...
   int64_t code_reg_ramp = 100; // ... ramped in linearly over this many epochs
   static FitSettings from_json(const nlohmann::json& section, const std::string& where);

@@ -27,6 +27,7 @@ FitSettings FitSettings::from_json(const nlohmann::json& s, const std::string& w
     f.code_reg_ramp = get("code_reg_ramp");
     if (s.contains("clamp")) f.clamp = s["clamp"];
     if (s.contains("loss")) f.loss = s["loss"];
+    if (s.contains("precision")) f.precision = s["precision"];
   } catch (const nlohmann::json::type_error& e) {
     throw InputError(std::string("preset value of the wrong type: ") + e.what(), where);
   }
@@ -42,6 +43,8 @@ FitSettings FitSettings::from_json(const nlohmann::json& s, const std::string& w
   positive(f.lr_interval, "lr_interval");
   if (!(f.lr_decoder >= 0) || !(f.lr_codes >= 0)) throw UsageError("learning rates must be >= 0");
   if (!(f.clamp > 0)) throw UsageError("clamp must be > 0");
+  if (f.precision != "fp32" && f.precision != "bf16" && f.precision != "auto")
+    throw UsageError("precision must be fp32, bf16 or auto (got " + f.precision + ")");
   if (f.loss != "l1" && f.loss != "mse") throw UsageError("loss must be l1 or mse (got " + f.loss + ")");
   return f;
 }

@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
            {"lr_factor", "Learning-rate reduction factor"},
            {"clamp", "SDF clamp of the L1 loss"},
            {"code_reg", "Code regularisation weight"},
-           {"code_reg_ramp", "Epochs over which the code regularisation ramps in"}})
+           {"code_reg_ramp", "Epochs over which the code regularisation ramps in"},
+           {"precision", "Hidden-layer products: fp32, bf16 or auto (bf16 where the CPU has native bf16)"}})
     opts.add(key, help);
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();

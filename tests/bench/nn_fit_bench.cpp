@@ -32,9 +32,9 @@ double macs_per_point(const nn::FieldConfig& c) {
 
 double evals_estimate(const nn::FieldConfig& c, int64_t evals) { return 6.0 * macs_per_point(c) * evals; }
 
-double matmul_peak() {
+double matmul_peak(torch::ScalarType type = torch::kFloat32) {
   const int64_t n = 1024;
-  torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  torch::Tensor a = torch::randn({n, n}).to(type), b = torch::randn({n, n}).to(type);
   torch::mm(a, b);
   double best = 0;
   for (int rep = 0; rep < 5; ++rep) {
@@ -46,7 +46,7 @@ double matmul_peak() {
   return best;
 }
 
-json bench(const std::string& preset, const std::string& kind, double budget_s) {
+json bench(const std::string& preset, const std::string& kind, double budget_s, torch::ScalarType type) {
   const json all = cli::load_preset(preset);
   const json s = all[kind == "shape" ? "shape_field" : "motion_field"];
   const int64_t Ls = all["shape_field"]["code_dim"];
@@ -68,6 +68,7 @@ json bench(const std::string& preset, const std::string& kind, double budget_s) 
   while (B * P * T > cap && P > 256) P /= 2;
   torch::manual_seed(1);
   nn::FieldMLP net(c);
+  net->set_compute_type(type);
   torch::Tensor codes = torch::randn({B, T, c.code_dim()}).requires_grad_(true);
   torch::optim::Adam adam({net->parameters()}, torch::optim::AdamOptions(5e-4));
   adam.param_groups()[0].params().push_back(codes);
@@ -94,6 +95,7 @@ json bench(const std::string& preset, const std::string& kind, double budget_s) 
           {"width", c.width},          {"input_dim", c.input_dim()},
           {"batch_sequences", B},      {"points_per_sequence", P},
           {"frames", T},               {"seconds_per_step", dt},
+          {"precision", type == torch::kBFloat16 ? "bf16" : "fp32"},
           {"points_per_second", evals / dt}, {"gflops", flops / dt / 1e9}};
 }
 }  // namespace
@@ -105,9 +107,11 @@ int main(int argc, char** argv) {
   if (presets.empty()) presets = {"demo", "paper"};
   json out = {{"bench", "nn_fit"}, {"threads", static_cast<int>(std::thread::hardware_concurrency())}};
   out["matmul_peak_gflops"] = matmul_peak();
+  out["matmul_peak_bf16_gflops"] = matmul_peak(torch::kBFloat16);  // whether bf16 would pay off
   json runs = json::array();
   for (const auto& p : presets)
-    for (const char* kind : {"shape", "motion"}) runs.push_back(bench(p, kind, p == "paper" ? 8.0 : 4.0));
+    for (const char* kind : {"shape", "motion"})
+      for (auto type : {torch::kFloat32, torch::kBFloat16}) runs.push_back(bench(p, kind, p == "paper" ? 6.0 : 3.0, type));
   out["runs"] = runs;
   std::cout << out.dump() << std::endl;
 }

@@ -280,3 +280,19 @@ TEST(TrainingLoop, NonFiniteLossIsAFailureAndKeepsTheCheckpoint) {
   loop.finish();
   EXPECT_FALSE(ck.exists());
 }
+
+TEST(FieldMLP, Bfloat16ComputeStaysCloseToFloat32) {
+  torch::manual_seed(13);
+  const FieldConfig c = small_config("motion");
+  FieldMLP net(c);
+  torch::Tensor code = torch::randn({2, 3, 9}) * 0.1;
+  torch::Tensor enc = positional_encoding(torch::rand({2, 50, 3}) * 2 - 1, c.frequencies);
+  const torch::Tensor ref = net->forward(code, enc);
+  net->set_compute_type(torch::kBFloat16);
+  const torch::Tensor low = net->forward(code, enc);
+  EXPECT_EQ(low.scalar_type(), torch::kFloat32);  // the output layer stays float32
+  EXPECT_LT((low - ref).abs().max().item<double>(), 0.02 * ref.abs().max().item<double>() + 1e-3);
+  EXPECT_EQ(compute_type_for("fp32", torch::kCPU), torch::kFloat32);
+  EXPECT_EQ(compute_type_for("bf16", torch::kCPU), torch::kBFloat16);
+  EXPECT_THROW(compute_type_for("fp16", torch::kCPU), UsageError);
+}

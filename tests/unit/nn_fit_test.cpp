@@ -178,7 +178,10 @@ std::vector<std::vector<float>> read_all_params(const std::string& path) {
 
 }  // namespace
 
-TEST(FitShape, TinyPresetFitsFourAnalyticShapes) {
+class FitShapePrecision : public ::testing::TestWithParam<std::string> {};
+
+// The tiny preset as is ("auto": bf16 where the CPU has it), and forced to float32.
+TEST_P(FitShapePrecision, TinyPresetFitsFourAnalyticShapes) {
   test::TempDir dir;
   const std::vector<std::pair<std::string, Sdf>> shapes = {
       {"sphere", sphere}, {"torus", torus}, {"box", box}, {"capsule", capsule}};
@@ -190,6 +193,7 @@ TEST(FitShape, TinyPresetFitsFourAnalyticShapes) {
                       make_samples(shapes[i].second, bake["uniform"], bake["near"], 0.02, 100 + i));
   }
   FitJob job = job_for("shape_field", inputs, dir.file("shape.h5"));
+  if (GetParam() != "preset") job.settings.precision = GetParam();
   const FitReport rep = fit_shape(job);
   Field f = read_field(job.output, "shape");
   ASSERT_EQ(f.names.size(), 4u);
@@ -202,8 +206,9 @@ TEST(FitShape, TinyPresetFitsFourAnalyticShapes) {
     std::printf("%s: mean |SDF error| near the surface %.5f\n", shapes[i].first.c_str(), err);
     EXPECT_LT(err, 0.01) << shapes[i].first;
   }
-  std::printf("fit-shape tiny: %.2fs, %.3g points/s\n", rep.seconds, rep.points_per_second);
+  std::printf("fit-shape tiny (%s): %.2fs, %.3g points/s\n", GetParam().c_str(), rep.seconds, rep.points_per_second);
 }
+INSTANTIATE_TEST_SUITE_P(Precisions, FitShapePrecision, ::testing::Values("preset", "fp32"));
 
 TEST(FitMotion, RigidRotationAndBendingCylinder) {
   test::TempDir dir;
