@@ -11,7 +11,8 @@ namespace dnf::meshing {
 Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>& frames, const GridOptions& opt) {
   Extracted out;
   out.level_set = evaluate_sdf(shape, opt);
-  const Mesh mesh = mesh_level_set(*out.level_set.grid, 0.0, opt.where);
+  out.mesh = mesh_level_set(*out.level_set.grid, 0.0, opt.where);
+  const Mesh& mesh = out.mesh;
   MeshSequence& s = out.sequence;
   s.num_vertices = mesh.num_vertices();
   s.faces = mesh.faces;

@@ -16,6 +16,7 @@ using PointMap = std::function<void(const float* xyz, int64_t n, float* out)>;
 
 struct Extracted {
   MeshSequence sequence;  // one frame per PointMap (one frame, the mesh itself, when none)
+  Mesh mesh;              // the level set's mesh before any motion
   SdfGrid level_set;
   double motion_seconds = 0;
 };

@@ -129,7 +129,7 @@ PreparedSet load_set(const std::vector<SequenceEntry>& entries, const EvaluateOp
     names.push_back(e.name);
     paths.push_back(e.path);
   }
-  cli::info("evaluate: " + label + ": " + std::to_string(seqs.size()) + " sequences");
+  cli::info("" + label + ": " + std::to_string(seqs.size()) + " sequences");
   return prepare_set(seqs, names, paths, opt);
 }
 
@@ -139,7 +139,7 @@ DistanceMatrix chamfer_matrix(const PreparedSet& a, const PreparedSet& b, bool s
   auto m = pairwise(
       static_cast<int64_t>(a.size()), static_cast<int64_t>(b.size()),
       [&](int64_t i, int64_t j) { return sequence_chamfer(a.packed[i], b.packed[j]); }, symmetric);
-  cli::info("evaluate: chamfer " + what + ": " + std::to_string(m.rows) + " x " + std::to_string(m.cols) + " in " +
+  cli::info("chamfer " + what + ": " + std::to_string(m.rows) + " x " + std::to_string(m.cols) + " in " +
             std::to_string(cli::now_seconds() - t0) + " s");
   return m;
 }
@@ -195,7 +195,7 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   add_metrics(out, "CD", sr, rr, ss, &cd);
   if (opt.emd) {
     if (gen.clouds[0].points != ref.clouds[0].points) throw InputError("EMD needs equal point counts", "--points");
-    cli::info("evaluate: EMD (auction, epsilon " + std::to_string(opt.emd_epsilon) + ")");
+    cli::info("EMD (auction, epsilon " + std::to_string(opt.emd_epsilon) + ")");
     const DistanceMatrix esr = emd_matrix(gen, ref, false, opt.emd_epsilon);
     const DistanceMatrix err = emd_matrix(ref, ref, true, opt.emd_epsilon);
     const DistanceMatrix ess = emd_matrix(gen, gen, true, opt.emd_epsilon);

@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     const std::string text = doc.dump(2) + "\n";
     if (out == "-") std::cout << text << std::flush;  // JSON is text: fine on a terminal
     else dnf::io::write_all(out, std::vector<char>(text.begin(), text.end()), prog.common().force);
-    dnf::cli::info("evaluate: MMD-CD " + std::to_string(j["MMD-CD"].get<double>()) + ", COV-CD " +
+    dnf::cli::info("MMD-CD " + std::to_string(j["MMD-CD"].get<double>()) + ", COV-CD " +
                    std::to_string(j["COV-CD"].get<double>()) + ", 1-NNA-CD " +
                    std::to_string(j["1-NNA-CD"].get<double>()) + " -> " + out);
   });

@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     if (interpolation != "linear" && interpolation != "step")
       throw dnf::UsageError("--interpolation must be linear or step");
     if (device != "auto" && device != "cpu")
-      dnf::cli::info("extract: the dictionary networks are evaluated on the CPU (--device " + device + " ignored)");
+      dnf::cli::info("the dictionary networks are evaluated on the CPU (--device " + device + " ignored)");
     job.grid.sparse = !dense;
     job.glb.linear = interpolation == "linear";
     job.write_vdb = !no_vdb;

@@ -51,7 +51,7 @@ std::vector<Sample> generated_samples(const Job& job, const dictionary::Dictiona
       throw InputError("no motion_features to apply the motion dictionary to", job.input);
     motion = r.read_f32("motion_features", {N, -1, md->feature_dim()});
   } else if (r.has("motion_features")) {
-    cli::info("extract: no --motion-dict: writing shapes only (one frame each)");
+    cli::info("no --motion-dict: writing shapes only (one frame each)");
   }
   std::vector<Sample> out(N);
   const int64_t Ds = sd.feature_dim();
@@ -82,7 +82,7 @@ std::vector<Sample> instance_samples(const dictionary::Dictionary& sd, const dic
     if (md) {
       const auto it = motion_index.find(s.name);
       if (it == motion_index.end()) {
-        cli::warn("extract: " + s.name + " has no motion instance in " + md->path() + ": skipped");
+        cli::warn("" + s.name + " has no motion instance in " + md->path() + ": skipped");
         continue;
       }
       s.motion_shape = md->shape_code(it->second);  // the frozen z_s the motion field was fitted with
@@ -115,11 +115,11 @@ std::vector<Sample> select(std::vector<Sample> all, const std::string& only, int
   return all;
 }
 
-double max_vertex_difference(const MeshSequence& a, const Mesh& b) {
-  if (a.num_vertices != b.num_vertices() || a.num_faces() != b.num_faces()) return -1;
+double max_vertex_difference(const Mesh& a, const Mesh& b) {
+  if (a.num_vertices() != b.num_vertices() || a.num_faces() != b.num_faces()) return -1;
   double d = 0;
-  for (int64_t v = 0; v < a.num_vertices; ++v)
-    for (int k = 0; k < 3; ++k) d = std::max<double>(d, std::abs(a.frame(0)[3 * v + k] - b.vertices[v][k]));
+  for (int64_t v = 0; v < a.num_vertices(); ++v)
+    for (int k = 0; k < 3; ++k) d = std::max<double>(d, std::abs(a.vertices[v][k] - b.vertices[v][k]));
   return d;
 }
 
@@ -212,13 +212,13 @@ json run(const Job& job) {
       dense.sparse = false;
       const meshing::SdfGrid g = meshing::evaluate_sdf(shape, dense);
       const Mesh m = meshing::mesh_level_set(*g.grid, 0.0, grid.where);
-      const double diff = max_vertex_difference(e.sequence, m);
+      const double diff = max_vertex_difference(e.mesh, m);
       entry["dense_check"] = {{"evaluations", g.stats.evaluations},
                               {"seconds", g.stats.seconds},
                               {"same_topology", diff >= 0},
                               {"max_vertex_difference", diff}};
       if (diff < 0 || diff > 1e-4)
-        cli::warn("extract: " + s.name + ": the sparse mesh differs from the dense one (max vertex difference " +
+        cli::warn("" + s.name + ": the sparse mesh differs from the dense one (max vertex difference " +
                   std::to_string(diff) + "); try --safety 1.5");
     }
     MeshSequence& seq = e.sequence;
@@ -248,7 +248,7 @@ json run(const Job& job) {
                            {"space", "normalised [-1, 1]^3"}});
     }
     entry["seconds"] = cli::now_seconds() - t0;
-    cli::info("extract: " + s.name + ": " + std::to_string(seq.num_vertices) + " vertices, " +
+    cli::info("" + s.name + ": " + std::to_string(seq.num_vertices) + " vertices, " +
               std::to_string(seq.num_frames) + " frames, " + std::to_string(st.evaluations) + " of " +
               std::to_string(st.dense_evaluations) + " grid points evaluated");
     manifest += stems[i] + ".anime\t" + s.name + "\t" + std::to_string(seq.num_frames) + "\t" +

@@ -82,8 +82,8 @@ PY
 }
 
 @test "sparse evaluation matches the dense mesh with fewer evaluations" {
-  run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only small --resolution 64 \
-    --coarse-stride 4 --safety 2 --compare-dense --no-glb --no-vdb -o out --quiet
+  run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --motion-dict "$FIX/motion.h5" --only small \
+    --resolution 64 --coarse-stride 4 --safety 2 --compare-dense --no-glb --no-vdb -o out --quiet
   [ "$status" -eq 0 ] || { echo "$output"; return 1; }
   [ "$(json_get out/extract.json '["samples"][0]["dense_check"]["same_topology"]')" = True ]
   python3 - out/extract.json <<'PY'
@@ -91,7 +91,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))["samples"][0]
 assert s["dense_check"]["max_vertex_difference"] < 1e-4, s["dense_check"]
 assert s["evaluations"] * 2 < s["dense_evaluations"] == 64 ** 3, s
-assert s["frames"] == 1  # no --motion-dict: the shape only
+assert s["frames"] == 4
 PY
 }
 
@@ -116,6 +116,7 @@ PY
 
 @test "extract refuses existing outputs without --force and rejects mismatched inputs" {
   extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only big --resolution 16 -o out --quiet
+  [ "$(json_get out/extract.json '["samples"][0]["frames"]')" = 1 ]  # no --motion-dict: the shape only
   run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only big --resolution 16 -o out
   [ "$status" -ne 0 ]
   run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only big --resolution 16 -o out --force --quiet
