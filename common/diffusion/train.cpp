@@ -98,7 +98,18 @@ template <class LossFn, class WriteFn>
 TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t examples, const nlohmann::json& fingerprint,
                          LossFn loss_of, WriteFn write_output) {
   const TrainSettings& s = job.settings;
-  torch::optim::AdamW opt(net.parameters(), torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay));
+  // Weight decay on the linear weights only; biases, LayerNorms and the learned embeddings are
+  // not decayed (as the reference's configure_optimizers).
+  std::vector<torch::Tensor> decay, no_decay;
+  for (const auto& p : net.named_parameters()) {
+    const std::string& n = p.key();
+    const bool embedding = n == "position" || n == "frame" || n == "condition_position";
+    (p.value().dim() == 2 && !embedding ? decay : no_decay).push_back(p.value());
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay)));
+  groups.emplace_back(no_decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(0.0)));
+  torch::optim::AdamW opt(std::move(groups), torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay));
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
   ckpt.add("net", net);
   ckpt.add("optimizer", opt);
