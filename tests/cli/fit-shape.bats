@@ -58,8 +58,16 @@ dataset_shape() {
   assert_error 2
 }
 
-@test "fit-shape: SIGINT writes a checkpoint and exits 4; --resume finishes" {
+@test "fit-shape: SIGINT/SIGTERM write a checkpoint and exit 4; --resume finishes" {
   need_data
+  fit-shape "$D"/*.sdf.h5 -o t.h5 --preset tiny --epochs 100000 -q &
+  pid=$!
+  sleep 4
+  kill -TERM $pid
+  st=0
+  wait $pid || st=$?
+  [ "$st" -eq 4 ]
+  [ -e t.h5.ckpt ]
   fit-shape "$D"/*.sdf.h5 -o s.h5 --preset tiny --epochs 100000 -q &
   pid=$!
   sleep 4
