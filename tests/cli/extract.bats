@@ -8,7 +8,7 @@ FIXTURES="$DNF_BIN/../tests/fixtures"
 setup_file() {
   export FIX="$BATS_FILE_TMPDIR/fix"
   mkdir -p "$FIX"
-  "$DNF_BIN/../tests/fixtures/extract-dicts" "$FIX/shape.h5" "$FIX/motion.h5" "$FIX/generated.h5" 4
+  "$DNF_BIN/../tests/fixtures/extract-dicts" "$FIX/shape.h5" "$FIX/motion.h5" "$FIX/generated.h5" 4 "$FIX/norm.h5"
 }
 
 # check_glb FILE FRAMES: the glTF 2.0 binary structure (header, chunks, views, accessors, morph
@@ -92,6 +92,20 @@ s = json.load(open(sys.argv[1]))["samples"][0]
 assert s["dense_check"]["max_vertex_difference"] < 1e-4, s["dense_check"]
 assert s["evaluations"] * 2 < s["dense_evaluations"] == 64 ** 3, s
 assert s["frames"] == 4
+PY
+}
+
+@test "extract --denormalize maps the meshes back with the recorded normalisation" {
+  run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only big --resolution 32 --no-glb --no-vdb \
+    --denormalize "$FIX/norm.h5" -o out --quiet
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  anim-info --json out/big.anime >info.json
+  # input = normalised / 2 + (1, 2, 3): the octahedron of radius 0.6 spans 0.3 around (1, 2, 3).
+  python3 - info.json <<'PY'
+import json, sys
+b = json.load(open(sys.argv[1]))["bbox"][0]
+for k, c in enumerate((1, 2, 3)):
+    assert abs(b["min"][k] - (c - 0.3)) < 0.04 and abs(b["max"][k] - (c + 0.3)) < 0.04, b
 PY
 }
 
