@@ -12,6 +12,7 @@
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
 #include "common/io/vdb.hpp"
+#include "common/meshing/compare.hpp"
 #include "common/meshing/extract.hpp"
 
 namespace dnf::extract {
@@ -213,13 +214,15 @@ json run(const Job& job) {
       const meshing::SdfGrid g = meshing::evaluate_sdf(shape, dense);
       const Mesh m = meshing::mesh_level_set(*g.grid, 0.0, grid.where);
       const double diff = max_vertex_difference(e.mesh, m);
+      const double hausdorff = meshing::vertex_hausdorff(e.mesh, m) / e.level_set.voxel_size;
       entry["dense_check"] = {{"evaluations", g.stats.evaluations},
                               {"seconds", g.stats.seconds},
                               {"same_topology", diff >= 0},
-                              {"max_vertex_difference", diff}};
-      if (diff < 0 || diff > 1e-4)
-        cli::warn("" + s.name + ": the sparse mesh differs from the dense one (max vertex difference " +
-                  std::to_string(diff) + "); try --safety 1.5");
+                              {"max_vertex_difference", diff},
+                              {"hausdorff_voxels", hausdorff}};
+      if ((diff < 0 || diff > 1e-4) && hausdorff >= 0.5)
+        cli::warn("" + s.name + ": the sparse mesh differs from the dense one (vertex Hausdorff " +
+                  std::to_string(hausdorff) + " voxels); try --safety 1.5");
     }
     MeshSequence& seq = e.sequence;
     seq.attrs = {{"name", s.name}, {"source", "extract"}, {"normalized", job.denormalize.empty()}};

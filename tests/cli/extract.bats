@@ -90,6 +90,7 @@ PY
 import json, sys
 s = json.load(open(sys.argv[1]))["samples"][0]
 assert s["dense_check"]["max_vertex_difference"] < 1e-4, s["dense_check"]
+assert s["dense_check"]["hausdorff_voxels"] < 0.5, s["dense_check"]
 assert s["evaluations"] * 2 < s["dense_evaluations"] == 64 ** 3, s
 assert s["frames"] == 4
 PY

@@ -8,6 +8,7 @@
 #include "common/geometry/topology.hpp"
 #include "common/io/error.hpp"
 #include "common/io/vdb.hpp"
+#include "common/meshing/compare.hpp"
 #include "common/meshing/extract.hpp"
 #include "common/meshing/sdf_grid.hpp"
 #include "tests/unit/test_util.hpp"
@@ -139,4 +140,16 @@ TEST(Meshing, MotionMovesEveryVertexPerFrameAndLevelSetRoundTrips) {
   const auto back = dnf::io::read_level_set(dir.file("s.vdb"));
   EXPECT_EQ(back.grid->activeVoxelCount(), e.level_set.grid->activeVoxelCount());
   EXPECT_NEAR(back.grid->voxelSize()[0], 2.0 / 31, 1e-9);
+}
+
+TEST(Meshing, VertexHausdorff) {
+  const dnf::Mesh a = dnf::test::make_sphere(0.5f, 3);
+  dnf::Mesh b = a;
+  EXPECT_EQ(vertex_hausdorff(a, b), 0.0);
+  b.vertices[17][0] += 0.03f;  // one vertex moved: its distance to the nearest of a's vertices
+  const double moved = vertex_hausdorff(a, b);
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LE(moved, 0.03 + 1e-6);
+  for (auto& v : b.vertices) v[1] += 2.0f;  // far apart
+  EXPECT_NEAR(vertex_hausdorff(a, b), 2.0, 0.03);
 }
