@@ -107,21 +107,21 @@ $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(PR
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
-$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) | $(BIN)/svd-compress
+$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(PRESET_FILE) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
 	$(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
 
-$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) | $(BIN)/svd-compress
+$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(PRESET_FILE) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
 	$(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
 
 dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
 
-$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 | $(BIN)/train-shape
+$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(PRESET_FILE) | $(BIN)/train-shape
 	@mkdir -p $(@D)
 	$(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
 
-$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 | $(BIN)/train-motion
+$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(PRESET_FILE) | $(BIN)/train-motion
 	@mkdir -p $(@D)
 	$(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
 
@@ -129,18 +129,18 @@ priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 
 # ---------------------------------------------------------------------------------------------
 # Generation, meshes, metrics and a preview.
-$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 | $(BIN)/sample
+$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(PRESET_FILE) | $(BIN)/sample
 	$(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
 	  --count $(SAMPLES) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
 
 # extract writes a folder; its manifest marks it complete.
-$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 | $(BIN)/extract
+$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(PRESET_FILE) | $(BIN)/extract
 	$(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
 	  -o $(@D) $(T) $(EXTRACT_FLAGS)
 
 generate: $(OUT)/generated/manifest.tsv
 
-$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv | $(BIN)/evaluate
+$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(PRESET_FILE) | $(BIN)/evaluate
 	$(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
 	  --train $(OUT)/manifest.tsv -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
 

@@ -1,6 +1,8 @@
 // Shape level set + mesh + per-frame motion (see extract.hpp).
 #include "common/meshing/extract.hpp"
 
+#include "common/meshing/components.hpp"
+
 #include <cmath>
 
 #include "common/cli/program.hpp"
@@ -12,6 +14,7 @@ Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>
   Extracted out;
   out.level_set = evaluate_sdf(shape, opt);
   out.mesh = mesh_level_set(*out.level_set.grid, 0.0, opt.where);
+  out.dropped_faces = drop_small_components(out.mesh, opt.min_component);
   const Mesh& mesh = out.mesh;
   MeshSequence& s = out.sequence;
   s.num_vertices = mesh.num_vertices();

@@ -19,6 +19,7 @@ struct Extracted {
   Mesh mesh;              // the level set's mesh before any motion
   SdfGrid level_set;
   double motion_seconds = 0;
+  int64_t dropped_faces = 0;  // faces of small pieces removed (GridOptions::min_component)
 };
 
 Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>& frames, const GridOptions& opt);

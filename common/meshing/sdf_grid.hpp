@@ -34,6 +34,7 @@ struct GridOptions {
   double max_threshold = 0.09;  // auto stride keeps the bound below this (the field's clamp)
   int64_t batch = 65536;  // points per callback call
   std::string where;      // names the field in errors ("no surface (<where>)")
+  double min_component = 0;  // drop mesh pieces with fewer faces than this x the largest (0 = keep all)
 };
 
 struct GridStats {

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   dnf::nn::add_device_option(prog, device);
   dnf::cli::PresetOptions opts(prog.app(), "extract");
   opts.add("resolution", "Grid points per axis over [-1, 1]^3 (paper 256)");
+  opts.add("min_component", "Drop mesh pieces smaller than this fraction of the largest (0 = keep all, as the paper)");
   prog.add_output("Output folder");
   prog.add_force();
   prog.add_seed(1);
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&] {
     const nlohmann::json cfg = opts.resolve();
     job.grid.resolution = cfg.at("resolution").get<int>();
+    job.grid.min_component = cfg.value("min_component", 0.0);
+    if (job.grid.min_component < 0 || job.grid.min_component > 1)
+      throw dnf::UsageError("--min-component must be in [0, 1]");
     if (job.grid.resolution < 4 || job.grid.resolution > 2048)
       throw dnf::UsageError("--resolution must be in 4..2048 (got " + std::to_string(job.grid.resolution) + ")");
     if (job.grid.coarse_stride < 0) throw dnf::UsageError("--coarse-stride must be >= 0");

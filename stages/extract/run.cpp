@@ -192,6 +192,7 @@ json run(const Job& job) {
                   {"frames", e.sequence.num_frames},
                   {"vertices", e.sequence.num_vertices},
                   {"faces", e.sequence.num_faces()},
+                  {"dropped_faces", e.dropped_faces},
                   {"resolution", grid.resolution},
                   {"sparse", grid.sparse},
                   {"coarse_stride", st.stride},
