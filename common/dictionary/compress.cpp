@@ -14,27 +14,21 @@
 #include "common/io/error.hpp"
 #include "common/nn/checkpoint.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/fit_common.hpp"
 
 namespace dnf::dictionary {
 
 using nlohmann::json;
+// The samples files and batch drawing are the fields' own (fit-shape, fit-motion).
+using nn::detail::draw_indices;
+using nn::detail::permutation;
+using nn::detail::sequence_name;
 
 namespace {
 
 json require(const json& s, const char* key, const std::string& where) {
   if (!s.contains(key)) throw InputError(std::string("preset has no value for '") + key + "'", where);
   return s[key];
-}
-
-std::string sequence_name(const h5::Reader& r) {
-  if (r.has_attr("", "name")) {
-    const auto a = r.attr("", "name");
-    if (a.is_string() && !a.get<std::string>().empty()) return a.get<std::string>();
-  }
-  std::string n = r.path();
-  if (auto s = n.find_last_of('/'); s != std::string::npos) n = n.substr(s + 1);
-  if (auto d = n.find('.'); d != std::string::npos && d > 0) n = n.substr(0, d);
-  return n;
 }
 
 torch::Tensor to_tensor(h5::Array<float>&& a) {
@@ -44,31 +38,6 @@ torch::Tensor to_tensor(h5::Array<float>&& a) {
 
 void check_finite(const torch::Tensor& t, const std::string& where) {
   if (!torch::isfinite(t).all().item<bool>()) throw InputError("non-finite values", where);
-}
-
-// p indices of 0..n-1, without replacement when p <= n (partial Fisher-Yates), else with.
-torch::Tensor draw_indices(int64_t n, int64_t p, std::mt19937_64& rng) {
-  torch::Tensor t = torch::empty({p}, torch::kInt64);
-  int64_t* out = t.data_ptr<int64_t>();
-  if (p > n) {
-    for (int64_t i = 0; i < p; ++i) out[i] = static_cast<int64_t>(rng() % static_cast<uint64_t>(n));
-    return t;
-  }
-  std::vector<int64_t> idx(n);
-  std::iota(idx.begin(), idx.end(), 0);
-  for (int64_t i = 0; i < p; ++i) {
-    const int64_t j = i + static_cast<int64_t>(rng() % static_cast<uint64_t>(n - i));
-    std::swap(idx[i], idx[j]);
-    out[i] = idx[i];
-  }
-  return t;
-}
-
-std::vector<int64_t> permutation(int64_t n, std::mt19937_64& rng) {
-  std::vector<int64_t> p(n);
-  std::iota(p.begin(), p.end(), 0);
-  for (int64_t i = n - 1; i > 0; --i) std::swap(p[i], p[rng() % static_cast<uint64_t>(i + 1)]);
-  return p;
 }
 
 // What one instance is trained and measured against. Shape: x = sample points (N, 3),
