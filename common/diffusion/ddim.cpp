@@ -33,9 +33,11 @@ torch::Tensor per_item_noise(std::vector<torch::Generator>& gens, const std::vec
   return torch::stack(parts);
 }
 
-torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
+const char* context_mode_name(ContextMode m) { return m == ContextMode::clean ? "clean" : "renoise"; }
+
+torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
-                              std::vector<torch::Generator>& gens, const OutpaintTrace* trace) {
+                              std::vector<torch::Generator>& gens, ContextMode mode, const OutpaintTrace* trace) {
   if (frames < 1) throw std::invalid_argument("at least one frame is needed");
   if (frames > window && (context < 0 || context >= window))
     throw std::invalid_argument("the out-painting context must be in [0, window)");
@@ -46,10 +48,11 @@ torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t wi
   for (size_t i = 0; i < steps.size(); ++i) {
     const int64_t t = steps[i], t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
     if (trace && trace->on_step) trace->on_step(0, t, x);
-    x = ddim_step(s, x, net(x, t), t, t_prev);
+    x = ddim_step(s, x, net(x, t, 0), t, t_prev);
   }
   std::vector<torch::Tensor> out{x.slice(1, 0, std::min(window, frames))};
   int64_t have = std::min(window, frames);
+  const int64_t clean = mode == ContextMode::clean ? context : 0;
   for (int pass = 1; have < frames; ++pass) {
     const torch::Tensor all = torch::cat(out, 1);
     const torch::Tensor ctx = all.slice(1, have - context, have);  // (B, c, D), clean
@@ -58,17 +61,24 @@ torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t wi
     torch::Tensor w = torch::cat({ctx, per_item_noise(gens, {fresh, dim})}, 1);
     for (size_t i = 0; i < steps.size(); ++i) {
       const int64_t t = steps[i], t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
-      // Context slots = the context noised to this step, with fresh noise every step.
-      const torch::Tensor ctx_t = s.q_sample(ctx, t, per_item_noise(gens, {context, dim}));
+      // renoise: the context noised to this step, with fresh noise every step; clean: as it is.
+      const torch::Tensor ctx_t = clean ? ctx : s.q_sample(ctx, t, per_item_noise(gens, {context, dim}));
       w = torch::cat({ctx_t, w.slice(1, context, window)}, 1);
       if (trace && trace->on_step) trace->on_step(pass, t, w);
-      w = ddim_step(s, w, net(w, t), t, t_prev);
+      w = ddim_step(s, w, net(w, t, clean), t, t_prev);
     }
     const int64_t keep = std::min(fresh, frames - have);
     out.push_back(w.slice(1, context, context + keep));
     have += keep;
   }
   return torch::cat(out, 1);
+}
+
+torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
+                              int64_t frames, int64_t context, const std::vector<int64_t>& steps,
+                              std::vector<torch::Generator>& gens, const OutpaintTrace* trace) {
+  const WindowDenoiser wnet = [&](const torch::Tensor& x, int64_t t, int64_t) { return net(x, t); };
+  return outpaint_sample(s, wnet, window, dim, frames, context, steps, gens, ContextMode::renoise, trace);
 }
 
 }  // namespace dnf::diffusion

@@ -33,13 +33,33 @@ struct OutpaintTrace {
   std::function<void(int pass, int64_t t, const torch::Tensor& window)> on_step;
 };
 
+// How the context slots of an out-painting pass are filled before each denoising step.
+enum class ContextMode {
+  // SPEC 6 and the reference: the context noised to the current step, fresh noise every step.
+  // Even an exact denoiser then continues the context only loosely (the new frames settle on a
+  // window the noised context merely allows), so pass boundaries can jump.
+  renoise,
+  // The clean context, its frames marked as step 0: the network conditions on the real context.
+  // Needs a model trained with clean-context windows (train-motion --context-training).
+  clean,
+};
+const char* context_mode_name(ContextMode m);
+
+// A window network told how many leading frames are clean context (0: every frame is at step t).
+using WindowDenoiser = std::function<torch::Tensor(const torch::Tensor& x_t, int64_t t, int64_t clean_frames)>;
+
 // Motion sequences of `frames` frames from a window model (W frames per call):
 // pass 0 samples a whole window by DDIM; each later pass keeps the last `context` frames,
-// starts [context, fresh noise], and at every step replaces the context slots with the context
-// noised to that step (fresh noise each time), denoises the whole window one step and keeps the
-// new slots; after the last step the new W - context frames are appended (the last pass may
-// keep fewer). net maps (B, W, D) windows; returns (B, frames, D). Noise comes from `gens`
-// (one generator per batch row, so an item's result does not depend on the batch).
+// starts [context, fresh noise], and at every step fills the context slots (`mode`), denoises
+// the whole window one step and keeps the new slots; after the last step the new W - context
+// frames are appended (the last pass may keep fewer). net maps (B, W, D) windows; returns
+// (B, frames, D). Noise comes from `gens` (one generator per batch row, so an item's result does
+// not depend on the batch); the clean mode draws no context noise.
+torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int64_t window, int64_t dim,
+                              int64_t frames, int64_t context, const std::vector<int64_t>& steps,
+                              std::vector<torch::Generator>& gens, ContextMode mode,
+                              const OutpaintTrace* trace = nullptr);
+// The SPEC procedure (ContextMode::renoise) with a plain denoiser.
 torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
                               std::vector<torch::Generator>& gens, const OutpaintTrace* trace = nullptr);

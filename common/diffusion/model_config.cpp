@@ -65,7 +65,8 @@ int64_t MotionModelConfig::condition_dim() const {
 nlohmann::json MotionModelConfig::to_json() const {
   return {{"kind", "motion"}, {"token_layout", layout_to_json(layout)},
           {"shape_token_layout", layout_to_json(shape_layout)}, {"window", window}, {"width", width},
-          {"blocks", blocks}, {"heads", heads}, {"condition", condition}, {"time_frequencies", kTimeFrequencies}};
+          {"blocks", blocks}, {"heads", heads}, {"condition", condition}, {"clean_context", clean_context},
+          {"time_frequencies", kTimeFrequencies}};
 }
 
 MotionModelConfig MotionModelConfig::from_json(const nlohmann::json& j) {
@@ -77,6 +78,7 @@ MotionModelConfig MotionModelConfig::from_json(const nlohmann::json& j) {
   c.blocks = j.at("blocks").get<int64_t>();
   c.heads = j.at("heads").get<int64_t>();
   c.condition = j.at("condition").get<std::string>();
+  c.clean_context = j.value("clean_context", false);
   check_sizes(c.width, c.blocks, c.heads);
   if (c.window < 1) throw std::invalid_argument("window must be >= 1");
   if (c.condition != "tokens" && c.condition != "latent")

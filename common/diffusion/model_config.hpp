@@ -40,6 +40,9 @@ struct MotionModelConfig {
   TokenLayout shape_layout;  // the conditioning shape feature
   int64_t window = 6, width = 128, blocks = 3, heads = 4;
   std::string condition = "tokens";
+  // Trained with clean-context windows too (train-motion --context-training > 0), so sample can
+  // give it the clean out-painting context (ContextMode::clean).
+  bool clean_context = false;
   int64_t condition_dim() const;  // size of the condition vector the model takes
   nlohmann::json to_json() const;
   static MotionModelConfig from_json(const nlohmann::json& j);

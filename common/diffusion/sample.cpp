@@ -26,6 +26,8 @@ SampleReport sample(const SampleJob& job) {
   if (job.frames < 1) throw UsageError("--frames must be >= 1");
   if (job.steps < 1) throw UsageError("--steps must be >= 1");
   if (job.batch < 1) throw UsageError("--batch must be >= 1");
+  if (job.context_mode != "auto" && job.context_mode != "renoise" && job.context_mode != "clean")
+    throw UsageError("--context-mode must be auto, renoise or clean, not '" + job.context_mode + "'");
   if (job.shapes.empty() && job.count < 1) throw UsageError("--count must be >= 1");
   if (job.shape_prior.empty() && job.shapes.empty()) throw UsageError("give --shape-prior (or --shapes FILE)");
   nn::configure_threads(job.threads);
@@ -84,6 +86,14 @@ SampleReport sample(const SampleJob& job) {
   const auto steps = sch.strided(job.steps);
   mp.net->to(device);
   mp.net->eval();
+  ContextMode mode = mp.config.clean_context ? ContextMode::clean : ContextMode::renoise;
+  if (job.context_mode == "renoise") mode = ContextMode::renoise;
+  else if (job.context_mode == "clean") {
+    if (!mp.config.clean_context)
+      throw UsageError("--context-mode clean needs a motion prior trained with clean-context windows (" + job.motion_prior + ")",
+                       "train it with --context-training > 0, or use --context-mode renoise or auto");
+    mode = ContextMode::clean;
+  }
   const Standardizer st = mp.stats.to(device), cst = mp.condition_stats.to(device);
   const int64_t Dm = layout_size(mp.config.layout);
   std::vector<torch::Tensor> parts;
@@ -93,11 +103,16 @@ SampleReport sample(const SampleJob& job) {
     const torch::Tensor cond = cst.apply(shape_features.narrow(0, lo, n).narrow(1, 0, mp.config.condition_dim()).to(device));
     std::vector<torch::Generator> gens;
     for (int64_t i = lo; i < lo + n; ++i) gens.push_back(make_generator(derive_seed(derive_seed(job.seed, kMotionStream), i)));
-    Denoiser net = [&](const torch::Tensor& x, int64_t t) {
-      return mp.net->forward(x.to(device), torch::full({x.size(0)}, t, torch::kLong).to(device), cond).to(torch::kCPU);
+    WindowDenoiser net = [&](const torch::Tensor& x, int64_t t, int64_t clean) {
+      torch::Tensor tt = torch::full({x.size(0)}, t, torch::kLong);
+      if (clean > 0) {
+        tt = tt.view({-1, 1}).repeat({1, x.size(1)});
+        tt.narrow(1, 0, clean).zero_();
+      }
+      return mp.net->forward(x.to(device), tt.to(device), cond).to(torch::kCPU);
     };
     // Noise is drawn on the CPU (same numbers on every device); the windows live on the CPU.
-    auto z = outpaint_sample(sch, net, W, Dm, job.frames, job.context, steps, gens);
+    auto z = outpaint_sample(sch, net, W, Dm, job.frames, job.context, steps, gens, mode);
     parts.push_back(st.invert(z.to(device)).to(torch::kCPU));
   }
   torch::Tensor motion_features = torch::cat(parts, 0).contiguous();  // (N, T, Dm)
@@ -118,6 +133,7 @@ SampleReport sample(const SampleJob& job) {
   w.set_attr("", "frames", job.frames);
   w.set_attr("", "steps", int64_t(steps.size()));
   w.set_attr("", "context", job.context);
+  w.set_attr("", "context_mode", std::string(context_mode_name(mode)));
   w.set_attr("", "window", W);
   w.set_attr("", "shapes_given", !job.shapes.empty());
   w.commit();
@@ -125,6 +141,7 @@ SampleReport sample(const SampleJob& job) {
   rep.count = N;
   rep.frames = job.frames;
   rep.passes = job.frames <= W ? 1 : 1 + (job.frames - W + (W - job.context) - 1) / (W - job.context);
+  rep.context_mode = context_mode_name(mode);
   rep.seconds = cli::now_seconds() - t0;
   return rep;
 }

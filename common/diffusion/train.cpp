@@ -44,6 +44,9 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, con
     get("condition", s.condition);
     get("reverse", s.reverse);
     get("jitter_max_step", s.jitter_max_step);
+    get("context_training", s.context_training);
+    if (!(s.context_training >= 0 && s.context_training <= 1)) throw UsageError("--context-training must be in [0, 1]");
+    if (s.context_training > 0 && s.window < 2) throw UsageError("--context-training needs a window of at least 2 frames");
     if (s.window < 1) throw UsageError("--window must be >= 1");
     if (s.condition != "tokens" && s.condition != "latent")
       throw UsageError("--condition must be 'tokens' or 'latent', not '" + s.condition + "'");
@@ -230,6 +233,7 @@ TrainReport train_motion_prior(const TrainJob& job) {
   prior.config.blocks = s.blocks;
   prior.config.heads = s.heads;
   prior.config.condition = s.condition;
+  prior.config.clean_context = s.context_training > 0;
   prior.diffusion = diffusion_config(s);
   // The condition of each sequence: its shape feature (tokens) or its shape code (latent).
   torch::Tensor cond = select_by_name(shape, motion.names).narrow(1, 0, prior.config.condition_dim());
@@ -256,7 +260,8 @@ TrainReport train_motion_prior(const TrainJob& job) {
   const nlohmann::json fingerprint = {{"format", "dnf.motion-prior"}, {"model", prior.config.to_json()},
                                       {"diffusion", prior.diffusion.to_json()}, {"names", motion.names},
                                       {"seed", job.seed}, {"batch", s.batch}, {"standardize", s.standardize},
-                                      {"reverse", s.reverse}, {"jitter_max_step", s.jitter_max_step}};
+                                      {"reverse", s.reverse}, {"jitter_max_step", s.jitter_max_step},
+                                      {"context_training", s.context_training}};
   auto loss_of = [&](const std::vector<int64_t>& idx, torch::Generator& gen) {
     std::vector<torch::Tensor> xs, cs;
     for (int64_t k : idx) {
@@ -274,7 +279,18 @@ TrainReport train_motion_prior(const TrainJob& job) {
       c = sch.q_sample(c, j, torch::randn(c.sizes(), gen, torch::kFloat).to(device));
     }
     auto xt = sch.q_sample(x0, t, noise.to(device));
-    return x0_loss(prior.net->forward(xt, t.to(device), c), x0);
+    if (s.context_training == 0) return x0_loss(prior.net->forward(xt, t.to(device), c), x0);
+    // Clean-context windows: the first c frames clean and at step 0, the loss over the others.
+    const int64_t B = x0.size(0);
+    auto chosen = torch::rand({B}, gen) < s.context_training;
+    auto frames = torch::randint(1, W, {B}, gen, torch::kLong);
+    auto clean = (torch::arange(W, torch::kLong).view({1, W}) < (frames * chosen).view({B, 1}));  // (B, W)
+    auto tf = torch::where(clean, torch::zeros({1}, torch::kLong), t.view({B, 1}).expand({B, W}));
+    clean = clean.to(device);
+    xt = torch::where(clean.unsqueeze(2), x0, xt);
+    auto err = (prior.net->forward(xt, tf.to(device), c) - x0).pow(2);
+    auto noisy = (~clean).to(err.scalar_type()).unsqueeze(2);  // (B, W, 1)
+    return (err * noisy).sum() / (noisy.sum() * x0.size(2));
   };
   auto write = [&](std::vector<float> loss) {
     prior.loss = std::move(loss);

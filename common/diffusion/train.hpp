@@ -25,6 +25,10 @@ struct TrainSettings {
   std::string condition = "tokens";
   bool reverse = true;
   int64_t jitter_max_step = 0;
+  // Fraction of training windows whose first c frames (c uniform in [1, W-1]) are given clean, at
+  // step 0, and left out of the loss: the model learns to continue a clean context, which
+  // out-painting then uses (ContextMode::clean). 0 = the reference (no such windows).
+  double context_training = 0;
   static TrainSettings from_json(const nlohmann::json& section, bool motion, const std::string& where);
   double lr_at(int64_t epoch) const;  // lr * lr_decay ^ floor(epoch / lr_decay_every)
 };
@@ -55,6 +59,9 @@ TrainReport train_motion_prior(const TrainJob& job);
 struct SampleJob {
   std::string shape_prior, motion_prior, output;
   int64_t count = 4, frames = 16, steps = 50, context = 2, batch = 64;
+  // How out-painting fills the context slots: "renoise" (SPEC 6), "clean" (needs a prior trained
+  // with --context-training > 0) or "auto" (clean when the prior was trained for it).
+  std::string context_mode = "auto";
   std::string shapes;              // a dnf.shape-dict whose features to animate instead of sampling
   std::vector<std::string> names;  // with `shapes`: which of its sequences (empty = all)
   bool force = false, quiet = false;
@@ -67,6 +74,7 @@ struct SampleJob {
 
 struct SampleReport {
   int64_t count = 0, frames = 0, passes = 0;
+  std::string context_mode;  // "renoise" or "clean"
   double seconds = 0;
 };
 

@@ -151,7 +151,9 @@ MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : confi
 torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,
                                              const torch::Tensor& condition) {
   const int64_t b = x_t.size(0), wf = x_t.size(1), w = config.width;
-  auto tt = time(timestep_token(t)).view({b, 1, 1, w}).expand({b, wf, 1, w});
+  // One step per window (B) or per frame (B, W): clean context frames are at step 0.
+  auto tt = t.dim() == 2 ? time(timestep_token(t)).view({b, wf, 1, w})
+                         : time(timestep_token(t)).view({b, 1, 1, w}).expand({b, wf, 1, w});
   auto tok = torch::cat({pieces(x_t + frame.narrow(0, 0, wf)), tt}, 2);  // (B, W, P+1, w)
   auto x = norm_in(tok) + position;
   torch::Tensor cond;

@@ -83,7 +83,7 @@ TORCH_MODULE(MotionBlock);
 
 struct MotionTransformerImpl : torch::nn::Module {
   explicit MotionTransformerImpl(const MotionModelConfig& c);
-  // x_t: (B, W, Dm); t: (B) int64; condition: (B, condition_dim()) -> x0: (B, W, Dm)
+  // x_t: (B, W, Dm); t: (B) or per frame (B, W) int64; condition: (B, condition_dim()) -> x0: (B, W, Dm)
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& condition);
   MotionModelConfig config;
   PieceProjection pieces{nullptr}, condition_pieces{nullptr};

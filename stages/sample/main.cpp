@@ -25,6 +25,11 @@ int main(int argc, char** argv) {
       ->type_name("A,B,...");
   count->excludes(shapes);
   prog.app().add_option("--batch", job.batch, "Sequences denoised together")->capture_default_str();
+  prog.app()
+      .add_option("--context-mode", job.context_mode,
+                  "Out-painting context: renoise (SPEC 6: noised to each step), clean (priors trained with "
+                  "--context-training), auto (clean when the prior allows it)")
+      ->capture_default_str();
   prog.add_output("Generated features to write");
   prog.add_force();
   prog.add_seed(1);
@@ -56,11 +61,12 @@ int main(int argc, char** argv) {
     config["motion_prior"] = job.motion_prior;
     config["shapes"] = job.shapes;
     config["names"] = job.names;
+    config["context_mode"] = job.context_mode;
     job.config = config;
     const auto rep = dnf::diffusion::sample(job);
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%lld sequences of %lld frames (%lld window passes each), %.2fs",
-                  (long long)rep.count, (long long)rep.frames, (long long)rep.passes, rep.seconds);
+    std::snprintf(buf, sizeof buf, "%lld sequences of %lld frames (%lld window passes each, %s context), %.2fs",
+                  (long long)rep.count, (long long)rep.frames, (long long)rep.passes, rep.context_mode.c_str(), rep.seconds);
     dnf::cli::info(buf);
   });
 }

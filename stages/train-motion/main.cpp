@@ -24,6 +24,7 @@ const std::vector<std::pair<std::string, std::string>> kMotionKeys = {
     {"condition", "Shape condition: tokens (cross-attend to the shape feature's tokens) or latent (the shape code, as the reference)"},
     {"reverse", "Also train on every window in reversed frame order: true|false"},
     {"jitter_max_step", "Condition jitter: noise the shape condition to a step drawn from [0, J] (0 = off)"},
+    {"context_training", "Fraction of windows trained with their first 1..W-1 frames clean, so sample can continue a clean context (0 = the reference)"},
     {"standardize", "Standardise every feature dimension (statistics stored in the prior): true|false"}};
 }  // namespace
 

@@ -70,3 +70,24 @@ priors() {
   assert_error 2
   [ ! -e gen.h5 ]
 }
+
+@test "sample --context-mode: auto follows the prior, clean needs a prior trained for it" {
+  priors
+  train-motion -q --preset tiny --epochs 1 --context-training 0 motion.h5 --shape shape.h5 -o mp0.h5
+  run sample --preset tiny --shapes shape.h5 --motion-prior mp.h5 --frames 10 --steps 5 -o auto.h5
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  [[ "$output" == *"2 window passes each, clean context"* ]]
+  run sample --preset tiny --shapes shape.h5 --motion-prior mp0.h5 --frames 10 --steps 5 -o auto0.h5
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  [[ "$output" == *"renoise context"* ]]
+  run sample --preset tiny --shapes shape.h5 --motion-prior mp.h5 --frames 10 --steps 5 --context-mode renoise -o re.h5
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  [[ "$output" == *"renoise context"* ]]
+  run sample --preset tiny --shapes shape.h5 --motion-prior mp0.h5 --frames 10 --context-mode clean -o clean0.h5
+  assert_error 2
+  [[ "$output" == *"mp0.h5"* && "$output" == *"--context-training"* ]]
+  [ ! -e clean0.h5 ]
+  run sample --preset tiny --shapes shape.h5 --motion-prior mp.h5 --frames 10 --context-mode fresh -o bad.h5
+  assert_error 2
+  [ ! -e bad.h5 ]
+}

@@ -2,7 +2,9 @@
 // sliding-window out-painting.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "common/diffusion/ddim.hpp"
 #include "common/diffusion/schedule.hpp"
@@ -37,7 +39,9 @@ TEST(DiffusionSchedule, StridedSubsetsAreDescendingAndCoverTheEnds) {
     const auto st = s.strided(n);
     EXPECT_EQ(int64_t(st.size()), std::min<int64_t>(n, 500)) << n;
     EXPECT_EQ(st.front(), 499);
-    if (n > 1) EXPECT_EQ(st.back(), 0);
+    if (n > 1) {
+      EXPECT_EQ(st.back(), 0);
+    }
     for (size_t i = 1; i < st.size(); ++i) EXPECT_LT(st[i], st[i - 1]);
   }
 }
@@ -174,4 +178,77 @@ TEST(DiffusionOutpaint, ShortRequestsUseOneWindow) {
   auto out = outpaint_sample(s, net, 6, 4, 4, 2, s.strided(5), gens);
   EXPECT_EQ(out.sizes(), (std::vector<int64_t>{1, 4, 4}));
   EXPECT_TRUE(torch::allclose(out, torch::zeros_like(out)));
+}
+
+namespace {
+// A memorised training set: every 6-frame window (and its reverse) of a periodic motion
+// x(f) = sin(2 pi f / 8 + phase_d), d < 5, over 16 frames. Every window has a continuation in
+// the set, so an exact sampler continues every context without a jump.
+torch::Tensor periodic_windows() {
+  auto phase = torch::linspace(0.0, 5.0, 5, torch::kFloat).view({1, -1});
+  auto x = torch::sin(2 * M_PI / 8 * torch::arange(16, torch::kFloat).view({-1, 1}) + phase);  // (16, 5)
+  std::vector<torch::Tensor> w;
+  for (int64_t st = 0; st + 6 <= 16; ++st) {
+    w.push_back(x.narrow(0, st, 6));
+    w.push_back(x.narrow(0, st, 6).flip({0}));
+  }
+  return torch::stack(w);  // (22, 6, 5)
+}
+
+// Boundary (frames 6, 10, 14) and within-window frame-to-frame steps of (B, 18, D) sequences.
+std::pair<std::vector<double>, std::vector<double>> boundary_steps(const torch::Tensor& out) {
+  auto d = (out.slice(1, 1, 18) - out.slice(1, 0, 17)).norm(2, 2);
+  std::vector<double> across, within;
+  for (int64_t b = 0; b < out.size(0); ++b)
+    for (int64_t f = 1; f < 18; ++f) (f == 6 || f == 10 || f == 14 ? across : within).push_back(d[b][f - 1].item<double>());
+  return {across, within};
+}
+double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
+double max(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+}  // namespace
+
+// The exact (Bayes) x0 denoiser of the memorised set, in both context modes. renoise (SPEC 6):
+// the context is only seen noised, so even this exact denoiser settles the new frames on a
+// window the noised context merely allows, and boundaries jump. clean: the context frames are
+// observed exactly, and every pass continues its context.
+TEST(DiffusionOutpaint, CleanContextContinuesEveryWindowWithAnExactDenoiser) {
+  const auto s = Schedule::linear(100, 1e-4, 0.1);
+  const auto steps = s.strided(25);
+  const auto X = periodic_windows();
+  const int64_t W = 6, c = 2, D = 5;
+  // Posterior mean over the set: noisy frames weigh by the forward process at step t; clean
+  // frames (the first `clean` slots) must match, modelled as observed with noise 1e-3.
+  WindowDenoiser exact = [&](const torch::Tensor& x, int64_t t, int64_t clean) {
+    const double ab = s.abar(t);
+    auto noisy = (x.slice(1, clean, W).unsqueeze(1) - std::sqrt(ab) * X.slice(1, clean, W).unsqueeze(0)).pow(2).sum({2, 3});
+    auto logw = -noisy / (2 * (1 - ab));
+    if (clean > 0) logw = logw - (x.slice(1, 0, clean).unsqueeze(1) - X.slice(1, 0, clean).unsqueeze(0)).pow(2).sum({2, 3}) / 2e-6;
+    return torch::einsum("bk,kfd->bfd", {torch::softmax(logw, 1), X});
+  };
+  // In the clean mode the network sees the context itself at every step.
+  torch::Tensor ctx;
+  int64_t exact_slots = 0, steps_seen = 0;
+  OutpaintTrace trace;
+  trace.on_pass = [&](int, int64_t, const torch::Tensor& context) { ctx = context.clone(); };
+  trace.on_step = [&](int pass, int64_t, const torch::Tensor& w) {
+    if (pass == 0) return;
+    ++steps_seen;
+    exact_slots += torch::equal(w.slice(1, 0, c), ctx);
+  };
+  auto run = [&](ContextMode mode, const OutpaintTrace* tr) {
+    std::vector<torch::Generator> gens;
+    for (int64_t b = 0; b < 16; ++b) gens.push_back(make_generator(40 + b));
+    return outpaint_sample(s, exact, W, D, 18, c, steps, gens, mode, tr);
+  };
+  const auto clean = boundary_steps(run(ContextMode::clean, &trace));
+  EXPECT_EQ(steps_seen, 3 * int64_t(steps.size()));
+  EXPECT_EQ(exact_slots, steps_seen);
+  const auto renoise = boundary_steps(run(ContextMode::renoise, nullptr));
+  std::printf("exact denoiser, boundary steps: clean mean %.3f max %.3f; renoise mean %.3f max %.3f; within (clean) mean %.3f max %.3f\n",
+              mean(clean.first), max(clean.first), mean(renoise.first), max(renoise.first), mean(clean.second),
+              max(clean.second));
+  EXPECT_LE(max(clean.first), max(clean.second) + 1e-4);
+  EXPECT_NEAR(mean(clean.first), mean(clean.second), 0.1 * mean(clean.second));
+  // The contrast that makes the clean mode worth having (SPEC's procedure with a perfect model).
+  EXPECT_GT(max(renoise.first), 1.5 * max(renoise.second));
 }

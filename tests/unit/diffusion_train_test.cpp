@@ -19,15 +19,16 @@ using namespace dnf::diffusion;
 namespace {
 const char* kShapeLayout = R"([{"name":"code","length":6},{"name":"layer0","length":5},{"name":"layer1","length":3}])";
 const char* kMotionLayout = R"([{"name":"code","length":4},{"name":"layer0","length":3}])";
-constexpr int64_t I = 3, F = 12, Ds = 14, Dm = 7;
+constexpr int64_t I = 3, F = 16, Ds = 14, Dm = 7;
 
-// Motion i at (fractional) frame f: base_i + sin(0.35 f + phase_i), per dimension.
+// Motion i at (fractional) frame f: base_i + sin(2 pi f / 8 + phase_i), per dimension: periodic,
+// so every window of a 16-frame sequence has a continuation among the training windows.
 torch::Tensor g_phase, g_base;  // (I, 1, Dm)
 torch::Tensor motion_at(int64_t i, const torch::Tensor& frames) {
-  return g_base[i] + torch::sin(0.35 * frames.view({-1, 1}) + g_phase[i]);  // (n, Dm)
+  return g_base[i] + torch::sin(2 * M_PI / 8 * frames.view({-1, 1}) + g_phase[i]);  // (n, Dm)
 }
 
-// Shape i: a random vector of norm ~ 2 sqrt(14). Motion i: per-dimension sinusoids, smooth.
+// Shape i: a random vector of norm ~ 2 sqrt(14). Motion i: per-dimension sinusoids, smooth and periodic.
 void write_features(const std::string& shape, const std::string& motion) {
   torch::manual_seed(11);
   auto s = torch::randn({I, Ds}) * 2;
@@ -78,6 +79,7 @@ TrainJob tiny_job(const std::string& in, const std::string& out, bool motion) {
     s.condition = "tokens";
     s.reverse = true;
     s.jitter_max_step = 0;
+    s.context_training = 0.5;
   }
   return j;
 }
@@ -101,8 +103,11 @@ TEST(DiffusionTrain, TinyPriorsOverfitAndSampleCloseToTheTrainingFeatures) {
   const auto sr = train_shape_prior(sj);
   TrainJob mj = tiny_job(dir.file("motion.h5"), dir.file("motion-prior.h5"), true);
   mj.shape_input = dir.file("shape.h5");
-  mj.settings.epochs = 400;  // 42 windows: 2 steps per epoch
-  mj.settings.lr_decay_every = 150;
+  // Wider and longer than the shape prior: continuing a context needs a better fit than
+  // generating windows does.
+  mj.settings.width = 64;
+  mj.settings.epochs = 1200;  // 66 windows: 3 steps per epoch
+  mj.settings.lr_decay_every = 400;
   const auto mr = train_motion_prior(mj);
   std::printf("train: shape %.1fs (%.0f steps/s, loss %.4f), motion %.1fs (%.0f steps/s, loss %.4f)\n", sr.seconds,
               sr.steps_per_second, sr.final_loss, mr.seconds, mr.steps_per_second, mr.final_loss);
@@ -139,8 +144,8 @@ TEST(DiffusionTrain, TinyPriorsOverfitAndSampleCloseToTheTrainingFeatures) {
   given.shapes = dir.file("shape.h5");
   given.output = dir.file("given.h5");
   sample(given);
-  const auto train_m = read_motion_features(dir.file("motion.h5")).features;  // (3, 12, 7)
-  const auto gm = read(given.output, "motion_features");                   // (3, 18, 7)
+  EXPECT_EQ(h5::Reader(given.output).attr("", "context_mode"), "clean");  // auto: the prior was trained for it
+  const auto gm = read(given.output, "motion_features");  // (3, 18, 7)
   ASSERT_EQ(gm.sizes(), (std::vector<int64_t>{3, 18, Dm}));
   // Windows of each training motion at every start in [0, F - 6] in steps of 0.1 frames, both
   // directions: the curve the training windows sample (a model may land between them).
@@ -153,33 +158,57 @@ TEST(DiffusionTrain, TinyPriorsOverfitAndSampleCloseToTheTrainingFeatures) {
     }
     return torch::cat(w);
   };
-  double across = 0, within = 0, max_across = 0, max_within = 0;
   for (int64_t i = 0; i < I; ++i) {
     std::vector<torch::Tensor> all;
     for (int64_t k = 0; k < I; ++k)
       if (k != i) all.push_back(family(k));
-    auto own = family(i);
     auto first = gm[i].narrow(0, 0, 6).reshape({1, -1});
-    const double to_own = nearest(first, own).item<double>();
+    const double to_own = nearest(first, family(i)).item<double>();
     const double to_others = nearest(first, torch::cat(all)).item<double>();
     std::printf("motion %lld: first window to own sequence %.3f, to others %.3f\n", (long long)i, to_own, to_others);
     EXPECT_LT(to_own, to_others);
-    auto steps = (gm[i].narrow(0, 1, 17) - gm[i].narrow(0, 0, 17)).norm(2, 1);  // (17): frame f+1 - f
-    for (int64_t f = 1; f < 18; ++f) {
-      const double v = steps[f - 1].item<double>();
-      if (f == 6 || f == 10 || f == 14) across += v / 9, max_across = std::max(max_across, v);
-      else within += v / 42, max_within = std::max(max_within, v);
-    }
   }
-  // The tiny model is far from exact (its windows wobble, and boundary steps come out about twice
-  // the within-window ones), so this only rules out gross discontinuities, such as independent
-  // windows would give (their boundary steps are the distance between unrelated windows, ~4x).
-  // The exact continuity of the procedure is checked with a Bayes-optimal denoiser in
-  // diffusion_schedule_test.
-  std::printf("motion steps: across windows mean %.3f max %.3f, within mean %.3f max %.3f\n", across, max_across,
-              within, max_within);
-  EXPECT_LE(across, 2.5 * within);
-  EXPECT_LE(max_across, 2.0 * max_within);
+  // Frame-to-frame steps at the pass boundaries against those within windows, over three seeds.
+  // Every training window continues periodically, so an exact model continues every context
+  // without a jump. Context 2: boundaries at frames 6, 10, 14; context 0 (independent windows,
+  // the control): 6, 12.
+  struct Steps { double across = 0, within = 0, max_across = 0, max_within = 0; };
+  auto steps_of = [&](const std::string& mode, int64_t context) {
+    Steps r;
+    int64_t na = 0, nw = 0;
+    for (uint64_t seed : {1, 2, 3}) {
+      SampleJob j = given;
+      j.seed = seed;
+      j.context = context;
+      j.context_mode = mode;
+      j.output = dir.file(mode + std::to_string(context) + "-" + std::to_string(seed) + ".h5");
+      sample(j);
+      const auto m = read(j.output, "motion_features");
+      const auto d = (m.narrow(1, 1, 17) - m.narrow(1, 0, 17)).norm(2, 2);  // (3, 17): frame f+1 - f
+      for (int64_t i = 0; i < I; ++i)
+        for (int64_t f = 1; f < 18; ++f) {
+          const double v = d[i][f - 1].item<double>();
+          if (f >= 6 && (f - 6) % (6 - context) == 0) r.across += v, r.max_across = std::max(r.max_across, v), ++na;
+          else r.within += v, r.max_within = std::max(r.max_within, v), ++nw;
+        }
+    }
+    r.across /= double(na);
+    r.within /= double(nw);
+    std::printf("motion steps (%s context %lld): across windows mean %.3f max %.3f, within mean %.3f max %.3f\n",
+                mode.c_str(), (long long)context, r.across, r.max_across, r.within, r.max_within);
+    return r;
+  };
+  const Steps clean = steps_of("clean", 2), renoise = steps_of("renoise", 2), independent = steps_of("clean", 0);
+  (void)renoise;  // SPEC's re-noised context on the same prior, printed for comparison
+  // With the clean context (the prior was trained with clean-context windows) the boundary steps
+  // are no larger than the steps within windows: on average (10% tolerance), at their largest
+  // (15%), and far from what independent windows give. Over training seeds 1, 3 and 4 the mean
+  // ratio was 0.96, 0.89, 0.97 and the ratio of the largest steps 0.98, 1.03, 0.86; SPEC's
+  // re-noised context gave mean ratios of 1.48-1.57 and independent windows 1.73-1.87. The
+  // exact continuity of the procedure is checked with an exact denoiser in diffusion_schedule_test.
+  EXPECT_LE(clean.across, 1.1 * clean.within);
+  EXPECT_LE(clean.max_across, 1.15 * clean.max_within);
+  EXPECT_LE(clean.across / clean.within - 1, 0.25 * (independent.across / independent.within - 1));
   // Same seed: same bytes.
   SampleJob again = given;
   again.output = dir.file("again.h5");
@@ -226,7 +255,8 @@ TEST(DiffusionTrain, BadInputsAreRejectedWithInputError) {
   EXPECT_THROW(train_shape_prior(j), dnf::InputError);  // a motion-dict is not a shape-dict
   TrainJob m = tiny_job(dir.file("motion.h5"), dir.file("p.h5"), true);
   m.shape_input = dir.file("shape.h5");
-  m.settings.window = 13;  // longer than the 12 frames
+  m.settings.window = F + 1;  // longer than the sequences
   EXPECT_THROW(train_motion_prior(m), dnf::InputError);
   EXPECT_FALSE(test::file_exists(dir.file("p.h5")));
 }
+
