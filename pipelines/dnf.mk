@@ -39,7 +39,14 @@ SAMPLE_FLAGS ?=
 EXTRACT_FLAGS ?=
 EVALUATE_FLAGS ?=
 
-PRESET_FILE := $(wildcard $(PRESET))
+# Each stage depends on a stamp of the one preset section it reads, $(OUT)/.preset/SECTION.json,
+# rewritten only when that section changes: editing motion_diffusion reruns train-motion and what
+# follows it, not the sampling and fitting before it. The preset is a file, or a built-in name
+# (pipelines/presets/NAME.json, which the programs embed when they are built).
+PRESET_SOURCE := $(or $(wildcard $(PRESET)),$(wildcard pipelines/presets/$(PRESET).json))
+PRESET_SECTIONS := mesh_sample sdf_bake shape_field motion_field shape_dict motion_dict shape_diffusion \
+  motion_diffusion sample extract evaluate
+stamp = $(if $(PRESET_SOURCE),$(OUT)/.preset/$(1).json)
 P := --preset $(PRESET) --seed $(SEED) --force
 T := $(P) --device $(DEVICE)
 
@@ -72,6 +79,12 @@ manifest: $(OUT)/manifest.tsv
 PIPELINE_GOALS := pipeline outputs samples fields dicts priors generate metrics preview $(OUT)/%
 ifneq ($(filter $(PIPELINE_GOALS),$(MAKECMDGOALS)),)
 -include $(OUT)/manifest.mk
+ifneq ($(PRESET_SOURCE),)
+PRESET_STAMPS := $(shell pipelines/preset-stamps.sh $(PRESET_SOURCE) $(OUT)/.preset $(PRESET_SECTIONS) || echo "dnf.mk: the preset stamps in $(OUT)/.preset could not be written")
+ifneq ($(PRESET_STAMPS),)
+$(error $(PRESET_STAMPS))
+endif
+endif
 endif
 ALL_NAMES ?=
 TRAIN_NAMES ?=
@@ -84,10 +97,10 @@ MOTION_TRAIN := $(TRAIN_NAMES:%=$(OUT)/samples/%.motion.h5)
 # ---------------------------------------------------------------------------------------------
 # Per-sequence stages (embarrassingly parallel: make -j, or Slurm job arrays).
 define sequence_rules
-$(OUT)/samples/$(1).sdf.h5: $(SRC_$(1)) $(PRESET_FILE) | $(BIN)/sdf-bake
+$(OUT)/samples/$(1).sdf.h5: $(SRC_$(1)) $(call stamp,sdf_bake) | $(BIN)/sdf-bake
 	@mkdir -p $$(@D)
 	$(BIN)/sdf-bake $$< -o $$@ $(P) --quiet $(SDF_BAKE_FLAGS)
-$(OUT)/samples/$(1).motion.h5: $(SRC_$(1)) $(PRESET_FILE) | $(BIN)/mesh-sample
+$(OUT)/samples/$(1).motion.h5: $(SRC_$(1)) $(call stamp,mesh_sample) | $(BIN)/mesh-sample
 	@mkdir -p $$(@D)
 	$(BIN)/mesh-sample $$< -o $$@ $(P) --quiet --frames $(FRAMES) $(MESH_SAMPLE_FLAGS)
 endef
@@ -97,31 +110,31 @@ samples: $(SDF_TRAIN) $(MOTION_TRAIN)
 
 # ---------------------------------------------------------------------------------------------
 # Fields, dictionaries and priors learn from the train split only.
-$(OUT)/fields/shape-field.h5: $(SDF_TRAIN) $(PRESET_FILE) | $(BIN)/fit-shape
+$(OUT)/fields/shape-field.h5: $(SDF_TRAIN) $(call stamp,shape_field) | $(BIN)/fit-shape
 	@mkdir -p $(@D)
 	$(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
 
-$(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(PRESET_FILE) | $(BIN)/fit-motion
+$(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(call stamp,motion_field) | $(BIN)/fit-motion
 	@mkdir -p $(@D)
 	$(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
-$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(PRESET_FILE) | $(BIN)/svd-compress
+$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
 	$(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
 
-$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(PRESET_FILE) | $(BIN)/svd-compress
+$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
 	$(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
 
 dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
 
-$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(PRESET_FILE) | $(BIN)/train-shape
+$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
 	@mkdir -p $(@D)
 	$(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
 
-$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(PRESET_FILE) | $(BIN)/train-motion
+$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
 	@mkdir -p $(@D)
 	$(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
 
@@ -129,18 +142,18 @@ priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 
 # ---------------------------------------------------------------------------------------------
 # Generation, meshes, metrics and a preview.
-$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(PRESET_FILE) | $(BIN)/sample
+$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
 	$(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
 	  --count $(SAMPLES) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
 
 # extract writes a folder; its manifest marks it complete.
-$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(PRESET_FILE) | $(BIN)/extract
+$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(call stamp,extract) | $(BIN)/extract
 	$(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
 	  -o $(@D) $(T) $(EXTRACT_FLAGS)
 
 generate: $(OUT)/generated/manifest.tsv
 
-$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(PRESET_FILE) | $(BIN)/evaluate
+$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
 	$(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
 	  --train $(OUT)/manifest.tsv -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
 

@@ -54,3 +54,26 @@ PY
   [ "$(grep -c 'build/bin/sdf-bake\|/sdf-bake ' <<<"$output")" -eq 1 ]
   [[ "$output" != *"$test_seq.sdf.h5 "* ]]
 }
+
+# Last in the file: it changes the run's preset stamps.
+@test "changing one preset section reruns only the stages that read it" {
+  cp "$DNF_ROOT/pipelines/presets/tiny.json" my.json
+  make -C "$DNF_ROOT" --no-print-directory outputs $MAKEVARS >/dev/null 2>&1  # redo what the test above touched
+  # The same settings from a file: still up to date.
+  run make -C "$DNF_ROOT" -q outputs $MAKEVARS PRESET="$PWD/my.json"
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  python3 - my.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["motion_diffusion"]["epochs"] += 1
+json.dump(p, open(sys.argv[1], "w"), indent=1)
+PY
+  run make -C "$DNF_ROOT" --no-print-directory -n outputs $MAKEVARS PRESET="$PWD/my.json"
+  [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  for stage in train-motion sample extract evaluate render; do
+    [[ "$output" == *"/$stage "* ]] || { echo "$stage not rerun: $output"; return 1; }
+  done
+  for stage in sdf-bake mesh-sample fit-shape fit-motion svd-compress train-shape; do
+    [[ "$output" != *"/$stage "* ]] || { echo "$stage rerun: $output"; return 1; }
+  done
+}
