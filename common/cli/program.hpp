@@ -52,6 +52,20 @@ class Program {
   bool has_threads_ = false;
 };
 
+// Copies the common options into a job that has output, force, seed, threads, quiet and command
+// fields (the training and sampling programs), and records the thread count in its config.
+template <class Job>
+void take_common(Program& prog, Job& job, nlohmann::json& config) {
+  const CommonOptions& c = prog.common();
+  job.output = c.output;
+  job.force = c.force;
+  job.seed = c.seed;
+  job.threads = c.threads;
+  job.quiet = c.quiet;
+  job.command = prog.command_line();
+  config["threads"] = c.threads;
+}
+
 // Name of the running program, for messages from library code ("dnf" before run()).
 const std::string& program_name();
 bool quiet();

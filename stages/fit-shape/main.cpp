@@ -42,14 +42,7 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::nn::FitSettings::from_json(config, "preset " + opts.preset_name() + ": shape_field");
-    const auto& c = prog.common();
-    job.output = c.output;
-    job.force = c.force;
-    job.seed = c.seed;
-    job.threads = c.threads;
-    job.quiet = c.quiet;
-    job.command = prog.command_line();
-    config["threads"] = c.threads;
+    dnf::cli::take_common(prog, job, config);
     config["codes_only"] = job.codes_only;
     if (job.codes_only) config["field"] = job.field;
     config["inputs"] = job.inputs.size();

@@ -48,14 +48,7 @@ int main(int argc, char** argv) {
     std::stringstream ss(names);
     for (std::string n; std::getline(ss, n, ',');)
       if (!n.empty()) job.names.push_back(n);
-    const auto& c = prog.common();
-    job.output = c.output;
-    job.force = c.force;
-    job.seed = c.seed;
-    job.threads = c.threads;
-    job.quiet = c.quiet;
-    job.command = prog.command_line();
-    config["threads"] = c.threads;
+    dnf::cli::take_common(prog, job, config);
     config["count"] = job.count;
     config["shape_prior"] = job.shape_prior;
     config["motion_prior"] = job.motion_prior;

@@ -50,14 +50,7 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::diffusion::TrainSettings::from_json(config, true, "preset " + opts.preset_name() + ": motion_diffusion");
-    const auto& c = prog.common();
-    job.output = c.output;
-    job.force = c.force;
-    job.seed = c.seed;
-    job.threads = c.threads;
-    job.quiet = c.quiet;
-    job.command = prog.command_line();
-    config["threads"] = c.threads;
+    dnf::cli::take_common(prog, job, config);
     config["input"] = job.input;
     config["shape"] = job.shape_input;
     job.config = config;

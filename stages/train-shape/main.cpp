@@ -40,14 +40,7 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::diffusion::TrainSettings::from_json(config, false, "preset " + opts.preset_name() + ": shape_diffusion");
-    const auto& c = prog.common();
-    job.output = c.output;
-    job.force = c.force;
-    job.seed = c.seed;
-    job.threads = c.threads;
-    job.quiet = c.quiet;
-    job.command = prog.command_line();
-    config["threads"] = c.threads;
+    dnf::cli::take_common(prog, job, config);
     config["input"] = job.input;
     job.config = config;
     const auto rep = dnf::diffusion::train_shape_prior(job);
