@@ -52,8 +52,9 @@ class Program {
   bool has_threads_ = false;
 };
 
-// Copies the common options into a job that has output, force, seed, threads, quiet and command
-// fields (the training and sampling programs), and records the thread count in its config.
+// Copies the common options into a job that has output, force, seed, threads and command fields
+// (the fitting, compressing, training and sampling programs), and records the thread count in
+// its config. --quiet needs no copy: progress and messages read cli::quiet().
 template <class Job>
 void take_common(Program& prog, Job& job, nlohmann::json& config) {
   const CommonOptions& c = prog.common();
@@ -61,7 +62,6 @@ void take_common(Program& prog, Job& job, nlohmann::json& config) {
   job.force = c.force;
   job.seed = c.seed;
   job.threads = c.threads;
-  job.quiet = c.quiet;
   job.command = prog.command_line();
   config["threads"] = c.threads;
 }

@@ -37,7 +37,7 @@ struct TrainJob {
   std::string input;        // dnf.shape-dict (train-shape) or dnf.motion-dict (train-motion)
   std::string shape_input;  // train-motion: the dnf.shape-dict of the same sequences (the condition)
   std::string output;
-  bool force = false, quiet = false;
+  bool force = false;
   uint64_t seed = 1;
   int threads = 0;
   std::string device = "auto";
@@ -64,7 +64,7 @@ struct SampleJob {
   std::string context_mode = "auto";
   std::string shapes;              // a dnf.shape-dict whose features to animate instead of sampling
   std::vector<std::string> names;  // with `shapes`: which of its sequences (empty = all)
-  bool force = false, quiet = false;
+  bool force = false;
   uint64_t seed = 1;
   int threads = 0;
   std::string device = "auto";

@@ -37,7 +37,6 @@ struct FitJob {
   uint64_t seed = 1;
   int threads = 0;
   std::string device = "auto";
-  bool quiet = false;
   FitSettings settings;
   nlohmann::json config;            // stored as the output's `config` attribute
   std::string command;              // for provenance

@@ -71,15 +71,9 @@ int main(int argc, char** argv) {
     job.path = path == "factorised" ? dnf::dictionary::EvalPath::kFactorised
                : path == "composed" ? dnf::dictionary::EvalPath::kComposed
                                     : dnf::dictionary::EvalPath::kAuto;
-    const auto& c = prog.common();
-    job.output = c.output;
-    job.force = c.force;
-    job.seed = c.seed;
-    job.threads = c.threads;
-    job.command = prog.command_line();
+    dnf::cli::take_common(prog, job, config);
     config["kind"] = kind;
     config["path"] = path;
-    config["threads"] = c.threads;
     config["field"] = job.field;
     config["inputs"] = job.samples.size();
     job.config = config;

@@ -58,7 +58,6 @@ TrainJob tiny_job(const std::string& in, const std::string& out, bool motion) {
   j.input = in;
   j.output = out;
   j.force = true;
-  j.quiet = true;
   j.threads = 1;
   j.device = "cpu";
   auto& s = j.settings;
@@ -123,7 +122,6 @@ TEST(DiffusionTrain, TinyPriorsOverfitAndSampleCloseToTheTrainingFeatures) {
   job.context = 2;
   job.threads = 1;
   job.device = "cpu";
-  job.quiet = true;
   sample(job);
   const auto train_s = read_shape_features(dir.file("shape.h5")).features;
   const auto gen_s = read(job.output, "shape_features");
