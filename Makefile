@@ -9,15 +9,22 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 BIN := $(BUILD)/bin
 CMAKE_FLAGS ?=
+PLAN_FLAGS ?=
+# TORCH_DIR: a libtorch's CMake folder (e.g. `python3 -c 'import torch; print(torch.utils.cmake_prefix_path)'`/Torch,
+# or an official CUDA libtorch's share/cmake/Torch); empty = Debian's libtorch.
+TORCH_DIR ?=
+ifneq ($(strip $(TORCH_DIR)),)
+CMAKE_FLAGS += -DTorch_DIR=$(TORCH_DIR)
+endif
 
 # Debian 12 packages the build, the tests and the demo need.
-DEB_PACKAGES := cmake g++ make ninja-build pkg-config libtorch-dev libopenblas0-pthread \
+DEB_PACKAGES := cmake g++ make ninja-build pkg-config ccache libtorch-dev libgloo-dev libopenblas0-pthread \
   libgoogle-perftools-dev libopenvdb-dev libboost-iostreams-dev python3-imath libopenexr-dev \
   libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
   libgtest-dev libassimp-dev assimp-testmodels
 
 .DEFAULT_GOAL := help
-.PHONY: help deps build test unit cli-test bench clean
+.PHONY: help deps build test unit cli-test bench plan clean
 
 help: ## List the targets
 	@echo "dnf4d: dictionary-based neural fields for 4D generation"
@@ -49,6 +56,9 @@ test: build ## Build, then run the unit tests (ctest) and the Bats tests of the 
 
 bench: build ## Run the benchmarks; JSON in build/bench/*.json
 	@tests/run-bench.sh $(BUILD)
+
+plan: build ## What PRESET's training costs per stage, here and on GPU (plan --help)
+	@$(BIN)/plan $(PRESET) $(PLAN_FLAGS)
 
 clean: ## Remove the build folder
 	rm -rf $(BUILD)

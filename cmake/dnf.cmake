@@ -1,15 +1,94 @@
 # Helpers shared by common/, stages/ and tests/.
 
-# dnf_library(NAME DEPS ... [TORCH]) : common/<name>/*.cpp -> static library dnf_<name>.
+# dnf_includes_marker(FILE MARKER OUT): whether FILE reaches an #include of MARKER (e.g.
+# "<torch/") directly or through the project's own headers. Results are memoised per file.
+function(dnf_includes_marker file marker out)
+  string(MAKE_C_IDENTIFIER "${marker}" mid)
+  get_property(known GLOBAL PROPERTY DNF_INC_${mid}_${file} SET)
+  if(known)
+    get_property(r GLOBAL PROPERTY DNF_INC_${mid}_${file})
+    set(${out} ${r} PARENT_SCOPE)
+    return()
+  endif()
+  set_property(GLOBAL PROPERTY DNF_INC_${mid}_${file} FALSE)  # breaks include cycles
+  set(r FALSE)
+  file(STRINGS ${file} lines REGEX "^#include")
+  foreach(line ${lines})
+    string(FIND "${line}" "${marker}" at)
+    if(NOT at EQUAL -1)
+      set(r TRUE)
+      break()
+    endif()
+    if(line MATCHES "^#include \"(common/[^\"]+)\"")
+      set(h ${CMAKE_SOURCE_DIR}/${CMAKE_MATCH_1})
+      if(EXISTS ${h})
+        dnf_includes_marker(${h} "${marker}" sub)
+        if(sub)
+          set(r TRUE)
+          break()
+        endif()
+      endif()
+    endif()
+  endforeach()
+  set_property(GLOBAL PROPERTY DNF_INC_${mid}_${file} ${r})
+  set(${out} ${r} PARENT_SCOPE)
+endfunction()
+
+# dnf_use_pch(TARGET torch|vdb): compile TARGET with the shared precompiled header; its sources
+# that never include that header (directly or through our headers) are compiled without it,
+# since loading and instantiating it costs more than a torch-free file takes to compile.
+function(dnf_use_pch target kind)
+  if(NOT DNF_PCH OR NOT kind)
+    return()
+  endif()
+  target_precompile_headers(${target} REUSE_FROM dnf_${kind}_pch)
+  if(kind STREQUAL "torch")
+    set(marker "<torch/")
+  else()
+    set(marker "<openvdb/")
+  endif()
+  get_target_property(srcs ${target} SOURCES)
+  foreach(src ${srcs})
+    get_filename_component(abs ${src} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+    dnf_includes_marker(${abs} "${marker}" needs)
+    if(NOT needs)
+      set_source_files_properties(${src} TARGET_DIRECTORY ${target} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+    endif()
+  endforeach()
+endfunction()
+
+# dnf_library(NAME DEPS ... [PRIVATE_DEPS ...] [TORCH] [VDB]) : common/<name>/*.cpp -> static
+# library dnf_<name>. PRIVATE_DEPS stay out of the users' flags (CGAL's -frounding-math).
+# TORCH: the module includes libtorch (and links it); VDB: its sources include OpenVDB. The
+# precompiled header follows (property DNF_PCH, which the module's tests and benches reuse).
 function(dnf_library name)
-  cmake_parse_arguments(A "TORCH" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(A "TORCH;VDB" "" "DEPS;PRIVATE_DEPS;NOT_MINIMAL;MINIMAL_DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  # DNF_MINIMAL: the sources listed NOT_MINIMAL stay out, and MINIMAL_DEPS replace DEPS.
+  if(DNF_MINIMAL)
+    foreach(f ${A_NOT_MINIMAL})
+      list(REMOVE_ITEM srcs ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+    endforeach()
+    if(A_MINIMAL_DEPS)
+      set(A_DEPS ${A_MINIMAL_DEPS})
+    endif()
+    set(A_VDB FALSE)
+  endif()
   add_library(dnf_${name} STATIC ${srcs})
   target_include_directories(dnf_${name} PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(dnf_${name} PUBLIC ${A_DEPS})
+  if(A_PRIVATE_DEPS)
+    target_link_libraries(dnf_${name} PRIVATE ${A_PRIVATE_DEPS})
+  endif()
+  set(pch "")
   if(A_TORCH)
     target_link_libraries(dnf_${name} PUBLIC dnf_torch_base)
+    set(pch torch)
+  elseif(A_VDB)
+    set(pch vdb)
   endif()
+  set_target_properties(dnf_${name} PROPERTIES DNF_PCH "${pch}")
+  dnf_use_pch(dnf_${name} "${pch}")
 endfunction()
 
 # dnf_program(NAME DEPS ...) : stages/<name>/*.cpp -> build/bin/<name>.
@@ -18,6 +97,10 @@ function(dnf_program name)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE ${A_DEPS} dnf_cli dnf_io ${TCMALLOC_LIB})
+  # Mains are thin and torch-free; the OpenVDB header serves those that reach meshes or grids.
+  if(NOT DNF_MINIMAL)
+    dnf_use_pch(${name} vdb)
+  endif()
   set_property(GLOBAL APPEND PROPERTY DNF_PROGRAMS ${name})
 endfunction()
 

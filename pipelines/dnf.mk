@@ -19,13 +19,17 @@ OUT ?= runs/$(PRESET)
 # DATA: a folder (with manifest.tsv, or .anime/.h5 files) or a list/glob of sequence files.
 # Left empty, the built-in synthetic animals are generated into OUT/data.
 DATA ?=
-SAMPLES ?= 8
+# SAMPLES: generated sequences; empty = as many as the test split has (the paper's protocol).
+SAMPLES ?=
 FRAMES ?= 16
 SEED ?= 1
 # Built-in data set size (used when DATA is empty).
 IDENTITIES ?= 8
 MOTIONS ?= 3
 DEVICE ?= auto
+# Prefix of the training commands (fit-*, svd-compress, train-*): e.g. "srun --ntasks=4" inside a
+# Slurm allocation, so they run as data-parallel ranks (pipelines/slurm/submit.sh sets it).
+LAUNCH ?=
 # Extra options per stage, e.g. FIT_SHAPE_FLAGS="--epochs 50".
 MESH_SAMPLE_FLAGS ?=
 SDF_BAKE_FLAGS ?=
@@ -89,6 +93,7 @@ endif
 ALL_NAMES ?=
 TRAIN_NAMES ?=
 TEST_NAMES ?=
+SAMPLE_COUNT = $(or $(SAMPLES),$(words $(TEST_NAMES)))
 
 src = $(SRC_$(1))
 SDF_TRAIN := $(TRAIN_NAMES:%=$(OUT)/samples/%.sdf.h5)
@@ -112,31 +117,31 @@ samples: $(SDF_TRAIN) $(MOTION_TRAIN)
 # Fields, dictionaries and priors learn from the train split only.
 $(OUT)/fields/shape-field.h5: $(SDF_TRAIN) $(call stamp,shape_field) | $(BIN)/fit-shape
 	@mkdir -p $(@D)
-	$(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
+	$(LAUNCH) $(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
 
 $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(call stamp,motion_field) | $(BIN)/fit-motion
 	@mkdir -p $(@D)
-	$(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
+	$(LAUNCH) $(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
 $(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
-	$(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
+	$(LAUNCH) $(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
 
 $(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
-	$(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
+	$(LAUNCH) $(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
 
 dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
 
 $(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
 	@mkdir -p $(@D)
-	$(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
+	$(LAUNCH) $(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
 
 $(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
 	@mkdir -p $(@D)
-	$(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
+	$(LAUNCH) $(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
 
 priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 
@@ -144,7 +149,7 @@ priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 # Generation, meshes, metrics and a preview.
 $(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
 	$(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
-	  --count $(SAMPLES) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
+	  --count $(SAMPLE_COUNT) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
 
 # extract writes a folder; its manifest marks it complete.
 $(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(call stamp,extract) | $(BIN)/extract
@@ -155,7 +160,7 @@ generate: $(OUT)/generated/manifest.tsv
 
 $(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
 	$(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
-	  --train $(OUT)/manifest.tsv -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
+	  --train $(OUT)/manifest.tsv --frames $(FRAMES) -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
 
 metrics: $(OUT)/metrics.json
 

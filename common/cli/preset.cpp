@@ -1,6 +1,7 @@
-// Preset loading and command-line overrides (see preset.hpp).
+// Preset loading, command-line overrides and their checks (see preset.hpp).
 #include "common/cli/preset.hpp"
 
+#include <algorithm>
 #include <fstream>
 
 #include "common/io/error.hpp"
@@ -33,86 +34,131 @@ nlohmann::json load_preset(const std::string& name_or_path) {
   }
 }
 
-PresetOptions::PresetOptions(CLI::App& app, std::string section, std::string default_preset)
-    : section_(std::move(section)), preset_(std::move(default_preset)), app_(app) {
-  app_.add_option("--preset", preset_, "Settings preset: paper, demo, tiny or a JSON file")->capture_default_str();
-}
-
-void PresetOptions::add(const std::string& key, const std::string& help) { add_from(section_, key, help); }
-
-void PresetOptions::add_from(const std::string& section, const std::string& key, const std::string& help) {
-  auto e = std::make_unique<Entry>();
-  e->section = section;
-  e->key = key;
+std::string option_name(const std::string& key) {
   std::string flag = key;
   for (char& c : flag)
     if (c == '_') c = '-';
-  Entry* raw = e.get();
-  app_.add_option_function<std::string>(
-          "--" + flag,
-          [raw](const std::string& v) {
-            raw->value = v;
-            raw->given = true;
-          },
-          help + " (default: from the preset)")
-      ->type_name("VALUE");
-  entries_.push_back(std::move(e));
+  return "--" + flag;
 }
 
-static nlohmann::json parse_like(const nlohmann::json& like, const std::string& text, const std::string& flag) {
-  try {
-    if (like.is_boolean()) {
-      if (text == "true" || text == "1" || text == "on" || text == "yes") return true;
-      if (text == "false" || text == "0" || text == "off" || text == "no") return false;
-      throw std::invalid_argument("not a boolean");
-    }
-    if (like.is_number_integer()) {
-      size_t used = 0;
-      const long long v = std::stoll(text, &used);
-      if (used != text.size()) throw std::invalid_argument("not an integer");
-      return v;
-    }
-    if (like.is_number()) {
-      size_t used = 0;
-      const double v = std::stod(text, &used);
-      if (used != text.size()) throw std::invalid_argument("not a number");
-      return v;
-    }
-    if (like.is_array() || like.is_object()) return nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    throw UsageError("--" + flag + " " + text + ": expected a value like " + like.dump());
+PresetOptions::PresetOptions(Program& prog, std::string section, KeyTable keys, std::string default_preset)
+    : section_(std::move(section)), preset_(std::move(default_preset)) {
+  for (size_t start = 0; start <= section_.size();) {
+    const size_t bar = std::min(section_.find('|', start), section_.size());
+    if (bar > start) sections_.push_back(section_.substr(start, bar - start));
+    start = bar + 1;
   }
-  return text;
+  prog.app().add_option("--preset", preset_, "Settings preset: paper, demo, tiny or a JSON file")->capture_default_str();
+  for (auto& k : keys) {
+    auto e = std::make_unique<Entry>();
+    e->key = std::move(k);
+    Entry* raw = e.get();
+    e->option = prog.app()
+                    .add_option_function<std::string>(
+                        option_name(raw->key.name),
+                        [raw](const std::string& v) {
+                          raw->value = v;
+                          raw->given = true;
+                        },
+                        raw->key.help + " (" + raw->key.range_text() + "; default from the preset)")
+                    ->type_name(raw->key.type == Key::Type::Integer ? "INT" : raw->key.type == Key::Type::Real ? "NUM"
+                                                                         : raw->key.type == Key::Type::Boolean ? "BOOL"
+                                                                                                               : "TEXT");
+    entries_.push_back(std::move(e));
+  }
+  prog.add_help_hook([this] { show_preset_values(); });
+  prog.add_describer([this](nlohmann::json& options) { describe(options); });
+}
+
+bool PresetOptions::given(const std::string& key) const {
+  for (const auto& e : entries_)
+    if (e->key.name == key) return e->given;
+  return false;
 }
 
 nlohmann::json PresetOptions::resolve_all() const {
   nlohmann::json all = load_preset(preset_);
   for (const auto& e : entries_) {
     if (!e->given) continue;
-    nlohmann::json& sec = e->section.empty() ? all : all[e->section];
-    const nlohmann::json like = sec.contains(e->key) ? sec[e->key] : nlohmann::json(e->value);
-    sec[e->key] = parse_like(like, e->value, e->key);
+    nlohmann::json value;
+    try {
+      value = e->key.parse(e->value);
+    } catch (const std::exception&) {
+      throw UsageError(option_name(e->key.name) + " " + e->value + ": " + e->key.check(nlohmann::json()));
+    }
+    if (e->key.top_level) all[e->key.name] = value;
+    else
+      for (const auto& s : sections_)
+        if (e->key.only_section.empty() || e->key.only_section == s) all[s][e->key.name] = value;
   }
   return all;
 }
 
-nlohmann::json PresetOptions::resolve() const {
-  const nlohmann::json all = resolve_all();
-  nlohmann::json sec = all.contains(section_) ? all[section_] : nlohmann::json::object();
-  if (!sec.is_object()) throw InputError("preset section '" + section_ + "' is not an object", "preset " + preset_);
-  sec["preset"] = all.value("name", preset_);
-  for (const auto& e : entries_)
-    if (e->section != section_) {
-      const nlohmann::json& other = e->section.empty() ? all : all[e->section];
-      if (other.contains(e->key)) sec[e->key] = other[e->key];
+nlohmann::json PresetOptions::resolve(const std::string& section_arg) const {
+  const std::string section = section_arg.empty() ? sections_.front() : section_arg;
+  nlohmann::json all = resolve_all();
+  const std::string where = "preset " + all.value("name", preset_);
+  nlohmann::json sec = all.contains(section) ? all[section] : nlohmann::json::object();
+  if (!sec.is_object()) throw InputError("section '" + section + "' is not a JSON object", where);
+  for (const auto& e : entries_) {
+    if (!e->key.only_section.empty() && e->key.only_section != section) continue;
+    const nlohmann::json& from = e->key.top_level ? all : sec;
+    const std::string path = e->key.top_level ? e->key.name : section + "." + e->key.name;
+    if (!from.contains(e->key.name))
+      throw InputError("preset has no value for " + path, where, "add it to the preset or pass " + option_name(e->key.name));
+    const nlohmann::json v = from[e->key.name];
+    const std::string problem = e->key.check(v);
+    if (!problem.empty()) {
+      if (e->given) throw UsageError(option_name(e->key.name) + " " + e->value + ": " + problem);
+      throw InputError(path + " " + v.dump() + " " + problem, where);
     }
+    sec[e->key.name] = v;
+  }
+  sec["preset"] = all.value("name", preset_);
   return sec;
 }
 
-nlohmann::json require(const nlohmann::json& section, const std::string& key, const std::string& where) {
-  if (!section.contains(key))
-    throw InputError("preset has no value for '" + key + "'", where, "add it to the preset or pass --" + key);
-  return section[key];
+nlohmann::json PresetOptions::values_in(const nlohmann::json& preset, const Entry& e) const {
+  if (e.key.top_level) return preset.contains(e.key.name) ? preset[e.key.name] : nlohmann::json();
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& s : sections_)
+    if ((e.key.only_section.empty() || e.key.only_section == s) && preset.contains(s) && preset[s].contains(e.key.name))
+      out[s] = preset[s][e.key.name];
+  if (out.empty()) return nlohmann::json();
+  return sections_.size() == 1 ? out.begin().value() : out;
+}
+
+void PresetOptions::show_preset_values() const {
+  nlohmann::json all;
+  try {
+    all = load_preset(preset_);
+  } catch (const std::exception&) {
+    return;  // the usage error comes when the program runs
+  }
+  for (const auto& e : entries_) {
+    const nlohmann::json v = values_in(all, *e);
+    std::string shown = v.is_null() ? "not set" : v.dump();
+    if (v.is_object()) {
+      shown.clear();
+      for (const auto& [s, x] : v.items()) shown += (shown.empty() ? "" : ", ") + s + " " + x.dump();
+    }
+    e->option->description(e->key.help + " (" + e->key.range_text() + "; preset " + all.value("name", preset_) + ": " +
+                           shown + ")");
+  }
+}
+
+void PresetOptions::describe(nlohmann::json& options) const {
+  nlohmann::json presets = nlohmann::json::object();
+  for (const auto& [name, _] : embedded_presets()) presets[name] = load_preset(name);
+  for (const auto& e : entries_) {
+    nlohmann::json& o = options[option_name(e->key.name)];
+    o["help"] = e->key.help;
+    o["type"] = e->key.type_text();
+    o["range"] = e->key.range_text();
+    std::string where = e->key.top_level ? "" : e->key.only_section.empty() ? section_ : e->key.only_section;
+    o["preset_key"] = where.empty() ? e->key.name : where + "." + e->key.name;
+    for (const auto& [name, p] : presets.items()) o["presets"][name] = values_in(p, *e);
+  }
 }
 
 }  // namespace dnf::cli

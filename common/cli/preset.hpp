@@ -1,13 +1,17 @@
 // Presets: named sets of every training/generation setting (pipelines/presets/*.json, compiled
-// in). `--preset NAME|FILE` picks one (default demo) and every value of a program's section can
-// be overridden by its own option, e.g. --epochs 20; the resolved values go into `config`.
+// in). `--preset NAME|FILE` picks one (default demo) and every key a program reads can be
+// overridden by its own option (--epochs 20). Keys are declared once (settings.hpp); resolved
+// values are checked against their declarations and go into each output's `config`.
 #pragma once
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "common/cli/program.hpp"
+#include "common/cli/settings.hpp"
 
 namespace dnf::cli {
 
@@ -17,32 +21,38 @@ nlohmann::json load_preset(const std::string& name_or_path);
 
 class PresetOptions {
  public:
-  // Registers --preset on `app`. `section` is the preset's object for this program
-  // ("shape_field", ...); keys are declared with add().
-  PresetOptions(CLI::App& app, std::string section, std::string default_preset = "demo");
-  // Declares --<key with dashes> overriding section.key; its type follows the preset's value.
-  void add(const std::string& key, const std::string& help);
-  // Declares an override of a key in another section (e.g. "frames" at top level: section "").
-  void add_from(const std::string& section, const std::string& key, const std::string& help);
-  // After parsing: the preset's section with the overrides applied, plus "preset": name.
-  nlohmann::json resolve() const;
-  // The whole resolved preset (all sections, overrides applied).
+  // Registers --preset and one option per key (--<key with dashes>) on `prog`. `section` is the
+  // preset object the keys belong to ("shape_field"), or alternatives "shape_dict|motion_dict"
+  // when the program picks one after parsing (resolve(section)). --help shows each key's value
+  // in the chosen preset and its valid range.
+  PresetOptions(Program& prog, std::string section, KeyTable keys, std::string default_preset = "demo");
+  // After parsing: the section with the overrides applied and every declared key checked
+  // (UsageError naming the option and its range for a bad command-line value, InputError naming
+  // the preset for a bad preset value), the top-level keys copied in, plus "preset": name.
+  nlohmann::json resolve(const std::string& section = "") const;
+  // The whole preset, overrides applied (not checked).
   nlohmann::json resolve_all() const;
   const std::string& preset_name() const { return preset_; }
+  // Whether the option of `key` was given on the command line.
+  bool given(const std::string& key) const;
 
  private:
   struct Entry {
-    std::string section, key;
-    std::string value;  // raw command-line text, empty = not given
+    Key key;
+    std::string value;  // raw command-line text
     bool given = false;
+    CLI::Option* option = nullptr;
   };
+  void describe(nlohmann::json& options) const;
+  void show_preset_values() const;
+  // The preset's value of `e` in each section it belongs to ({section: value}), or null.
+  nlohmann::json values_in(const nlohmann::json& preset, const Entry& e) const;
   std::string section_;
+  std::vector<std::string> sections_;
   std::string preset_;
   std::vector<std::unique_ptr<Entry>> entries_;
-  CLI::App& app_;
 };
 
-// Typed access with a clear error when a preset lacks a key.
-nlohmann::json require(const nlohmann::json& section, const std::string& key, const std::string& where);
+std::string option_name(const std::string& key);  // "lr_decoder" -> "--lr-decoder"
 
 }  // namespace dnf::cli

@@ -6,11 +6,15 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 
 #include <tbb/global_control.h>
+
+#include "common/io/version.hpp"
 
 namespace dnf::cli {
 namespace {
@@ -31,6 +35,7 @@ std::string quote_arg(const std::string& a) {
 
 const std::string& program_name() { return g_name; }
 bool quiet() { return g_quiet; }
+void set_quiet(bool q) { g_quiet = q; }
 void warn(const std::string& message) { std::cerr << g_name << ": warning: " << message << std::endl; }
 void info(const std::string& message) {
   if (!g_quiet) std::cerr << g_name << ": " << message << std::endl;
@@ -54,6 +59,8 @@ Program::Program(std::string name, std::string summary, std::string reads, std::
   app_.footer("Reads:   " + reads + "\nWrites:  " + writes + "\nExample: " + example +
               "\nExit codes: 0 ok, 1 failure, 2 usage error, 3 invalid input, 4 interrupted (resumable).");
   app_.add_flag("-q,--quiet", common_.quiet, "No progress or informational messages on stderr");
+  // Machine-readable option table (docs/gen-options.py builds docs/stages.md from it).
+  app_.add_flag("--describe-options", describe_, "Print every option as JSON and exit")->group("");
   app_.get_formatter()->column_width(34);
 }
 
@@ -67,32 +74,69 @@ void Program::add_force() { app_.add_flag("--force", common_.force, "Replace out
 
 void Program::add_seed(uint64_t default_seed) {
   common_.seed = default_seed;
+  // Checked as text: an unsigned conversion would silently wrap "-1".
   app_.add_option("--seed", common_.seed, "Random seed (same seed + inputs + threads = same output)")
+      ->check(CLI::Validator(
+          [](const std::string& v) {
+            return !v.empty() && v.find_first_not_of("0123456789") == std::string::npos
+                       ? std::string()
+                       : std::string("must be an integer in [0, 2^64)");
+          },
+          "UINT64"))
       ->capture_default_str();
 }
 
 void Program::add_threads() {
   has_threads_ = true;
-  app_.add_option("--threads", common_.threads, "Worker threads (0 = all cores)")->capture_default_str();
+  app_.add_option("--threads", common_.threads, "Worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+}
+
+nlohmann::json Program::describe_options() const {
+  nlohmann::json options = nlohmann::json::object();
+  for (const CLI::Option* o : app_.get_options()) {
+    if (o->get_group().empty() || o->get_lnames().empty()) continue;
+    const std::string name = "--" + o->get_lnames().front();
+    if (name == "--help") continue;
+    options[name] = {{"help", o->get_description()}, {"flag", o->get_expected_min() == 0},
+                     {"default", o->get_default_str()}, {"required", o->get_required()}};
+  }
+  for (const auto& d : describers_) d(options);
+  return {{"program", name_}, {"options", options}};
+}
+
+h5::Provenance provenance(const nlohmann::json& config, uint64_t seed, const std::string& command) {
+  h5::Provenance p;
+  p.producer = io::producer(g_name);
+  p.command = command;
+  p.config = config;
+  p.seed = seed;
+  return p;
 }
 
 h5::Provenance Program::provenance(const std::string& format, const nlohmann::json& config,
                                    const std::string& version) const {
-  h5::Provenance p;
+  h5::Provenance p = cli::provenance(config, common_.seed, command_line_);
   p.format = format;
   p.version = version;
-  p.producer = name_ + " (dnf4d 0.1.0)";
-  p.command = command_line_;
-  p.config = config;
-  p.seed = common_.seed;
   return p;
 }
 
 int Program::run(int argc, char** argv, const std::function<void()>& body) {
   for (int i = 0; i < argc; ++i) command_line_ += (i ? " " : "") + quote_arg(i == 0 ? name_ : argv[i]);
+  argv_.assign(argv, argv + argc);
+  if (resumable_) install_interrupt_handler();
+  // Before parsing: the description needs no required option.
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--describe-options") {
+      std::cout << describe_options().dump(2) << std::endl;
+      return kExitOk;
+    }
   try {
     app_.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    for (const auto& hook : help_hooks_) hook();
     std::cout << app_.help();
     return kExitOk;
   } catch (const CLI::CallForAllHelp& e) {
@@ -107,7 +151,13 @@ int Program::run(int argc, char** argv, const std::function<void()>& body) {
     g_threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                       static_cast<size_t>(common_.threads));
   try {
+    if (launcher_) {
+      const int code = launcher_();
+      if (code >= 0) return code;
+    }
     body();
+    std::cout.flush();
+    if (!std::cout) throw Failure(std::string("cannot write to stdout: ") + std::strerror(errno ? errno : EIO));
   } catch (const Error& e) {
     std::cerr << name_ << ": error: " << e.what() << std::endl;
     if (!e.hint().empty()) std::cerr << "hint: " << e.hint() << std::endl;

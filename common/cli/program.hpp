@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -37,8 +38,21 @@ class Program {
   void add_seed(uint64_t default_seed = 1);
   void add_threads();
 
-  // Parses argv and runs body; maps exceptions to "name: error: ..." and exit codes.
+  // Parses argv and runs body; maps exceptions to "name: error: ..." and exit codes. stdout is
+  // flushed and checked at the end (a full disk or a closed pipe is a failure, exit 1).
   int run(int argc, char** argv, const std::function<void()>& body);
+
+  // Called before --help is printed (after parsing, so option values such as --preset are known).
+  void add_help_hook(std::function<void()> hook) { help_hooks_.push_back(std::move(hook)); }
+  // Adds entries to the hidden --describe-options JSON (keyed by option name, e.g. "--epochs").
+  void add_describer(std::function<void(nlohmann::json& options)> f) { describers_.push_back(std::move(f)); }
+  // Training programs: SIGINT/SIGTERM are caught from the start of run() (the training loop
+  // writes a checkpoint and exits 4 as soon as it starts, even when the signal came earlier).
+  void set_resumable() { resumable_ = true; }
+  // Called after parsing, before the body: returns an exit code to end with instead of running
+  // the body, or -1 to run it (nn::add_scale_options starts local ranks this way).
+  void set_launcher(std::function<int()> launcher) { launcher_ = std::move(launcher); }
+  const std::vector<std::string>& argv() const { return argv_; }
 
   std::string command_line() const { return command_line_; }
   h5::Provenance provenance(const std::string& format, const nlohmann::json& config,
@@ -50,6 +64,13 @@ class Program {
   CommonOptions common_;
   std::string command_line_;
   bool has_threads_ = false;
+  bool resumable_ = false;
+  bool describe_ = false;  // never set: --describe-options is handled before parsing
+  std::vector<std::function<void()>> help_hooks_;
+  std::function<int()> launcher_;
+  std::vector<std::string> argv_;
+  std::vector<std::function<void(nlohmann::json&)>> describers_;
+  nlohmann::json describe_options() const;
 };
 
 // Copies the common options into a job that has output, force, seed, threads and command fields
@@ -66,9 +87,13 @@ void take_common(Program& prog, Job& job, nlohmann::json& config) {
   config["threads"] = c.threads;
 }
 
+// Provenance of a file the running program writes: producer = program name and dnf4d version.
+h5::Provenance provenance(const nlohmann::json& config, uint64_t seed, const std::string& command);
+
 // Name of the running program, for messages from library code ("dnf" before run()).
 const std::string& program_name();
 bool quiet();
+void set_quiet(bool q);  // e.g. ranks other than 0 of a data-parallel run
 void warn(const std::string& message);  // stderr, always
 void info(const std::string& message);  // stderr, unless --quiet
 

@@ -8,37 +8,28 @@
 #include <random>
 
 #include "common/cli/program.hpp"
-#include "common/dictionary/dictionary_file.hpp"
 #include "common/dictionary/network.hpp"
+#include "common/formats/dictionary_file.hpp"
+#include "common/formats/field_file.hpp"
+#include "common/formats/samples.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/checkpoint.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/encoding.hpp"
 #include "common/nn/fit_common.hpp"
+#include "common/nn/step.hpp"
+#include "common/nn/tensor_io.hpp"
 
 namespace dnf::dictionary {
 
 using nlohmann::json;
 // The samples files and batch drawing are the fields' own (fit-shape, fit-motion).
 using nn::detail::draw_indices;
-using nn::detail::permutation;
-using nn::detail::sequence_name;
 
 namespace {
 
-json require(const json& s, const char* key, const std::string& where) {
-  if (!s.contains(key)) throw InputError(std::string("preset has no value for '") + key + "'", where);
-  return s[key];
-}
-
-torch::Tensor to_tensor(h5::Array<float>&& a) {
-  std::vector<int64_t> shape(a.shape.begin(), a.shape.end());
-  return torch::from_blob(a.data.data(), shape, torch::kFloat32).clone();
-}
-
-void check_finite(const torch::Tensor& t, const std::string& where) {
-  if (!torch::isfinite(t).all().item<bool>()) throw InputError("non-finite values", where);
-}
+using nn::to_tensor;
 
 // What one instance is trained and measured against. Shape: x = sample points (N, 3),
 // target = sdf (N, 1), near = near-surface mask. Motion: x = frame-0 points (N, 3) (shared by
@@ -56,75 +47,63 @@ struct Data {
   int64_t frames = 1;
 };
 
-Data read_data(const CompressJob& job, const FieldConfig& cfg, const h5::Reader& field) {
+Data read_data(const CompressJob& job, const nn::Field& field, const std::string& field_path) {
   Data d;
-  const auto field_names = field.read_strings("names");
-  const int64_t I = static_cast<int64_t>(field_names.size());
+  const FieldConfig& cfg = field.config;
+  const int64_t I = static_cast<int64_t>(field.names.size());
   std::map<std::string, int64_t> index;
-  for (int64_t i = 0; i < I; ++i) index[field_names[i]] = i;
-  const int64_t Ls = cfg.code_dims[0];
-  torch::Tensor fcodes, fshape;
-  if (cfg.kind == "shape") {
-    fcodes = to_tensor(field.read_f32("codes", {I, Ls}));
-  } else {
-    const int64_t Lm = cfg.code_dims[1];
-    fcodes = to_tensor(field.read_f32("codes", {I, -1, Lm}));
-    fshape = to_tensor(field.read_f32("shape_codes", {I, Ls}));
-    d.frames = fcodes.size(1);
-    check_finite(fshape, field.path() + ": shape_codes");
-  }
-  check_finite(fcodes, field.path() + ": codes");
+  for (int64_t i = 0; i < I; ++i) index[field.names[i]] = i;
+  if (cfg.kind == "motion") d.frames = field.codes.size(1);
   std::map<std::string, std::string> seen;
   std::vector<int64_t> rows;
   for (const auto& path : job.samples) {
-    h5::Reader r(path);
-    r.expect_format(cfg.kind == "shape" ? "dnf.sdf-samples" : "dnf.motion-samples", 1);
-    const std::string name = sequence_name(r);
+    const h5::Reader r(path);
+    formats::SdfSamplesFile sdf;
+    formats::MotionSamplesFile motion;
+    if (cfg.kind == "shape") sdf = formats::read_sdf_samples(r);
+    else motion = formats::read_motion_samples(r);
+    const std::string name = cfg.kind == "shape" ? sdf.name : motion.name;
     if (auto it = seen.find(name); it != seen.end())
       throw InputError("sequence '" + name + "' appears twice (also in " + it->second + ")", path);
     seen[name] = path;
     auto it = index.find(name);
     if (it == index.end())
       throw InputError("sequence '" + name + "' is not one of the field's " + std::to_string(I) + " sequences", path,
-                       "svd-compress takes the samples the field was fitted to");
+                       "svd-compress takes the samples the field was fitted to (" + field_path + ")");
     const int64_t row = it->second;
     rows.push_back(row);
     d.names.push_back(name);
     const int64_t seq = static_cast<int64_t>(d.names.size()) - 1;
     if (cfg.kind == "shape") {
-      torch::Tensor x = to_tensor(r.read_f32("points", {-1, 3}));
-      const int64_t N = x.size(0);
-      if (N == 0) throw InputError("no samples", path + ": points");
-      torch::Tensor sdf = to_tensor(r.read_f32("sdf", {N}));
-      check_finite(x, path + ": points");
-      check_finite(sdf, path + ": sdf");
-      torch::Tensor near;
-      if (r.has("kind")) {
-        const auto k = r.read_u8("kind", {N});
-        near = torch::empty({N}, torch::kBool);
-        for (int64_t i = 0; i < N; ++i) near[i] = k.data[i] == 1;
-      } else {
-        near = sdf.abs() < job.settings.clamp;
-      }
-      d.instances.push_back({x, sdf.unsqueeze(1), near, fcodes[row].clone(), seq, 0});
+      const int64_t N = sdf.samples.size();
+      torch::Tensor x = torch::from_blob(sdf.samples.points.data(), {N, 3}, torch::kFloat32).clone();
+      torch::Tensor y = torch::from_blob(sdf.samples.sdf.data(), {N, 1}, torch::kFloat32).clone();
+      torch::Tensor near = torch::from_blob(sdf.samples.kind.data(), {N}, torch::kUInt8).eq(formats::kNearSample);
+      d.instances.push_back({x, y, near, field.codes[row].clone(), seq, 0});
     } else {
-      torch::Tensor pts = to_tensor(r.read_f32("points", {-1, -1, 3}));
-      if (pts.size(0) != d.frames)
-        throw InputError("samples have " + std::to_string(pts.size(0)) + " frames, the motion field has " +
+      const int64_t F = motion.samples.frames, N = motion.samples.surface.size();
+      if (F != d.frames)
+        throw InputError("samples have " + std::to_string(F) + " frames, the motion field has " +
                              std::to_string(d.frames),
                          path + ": points");
-      if (pts.size(1) == 0) throw InputError("no samples", path + ": points");
-      check_finite(pts, path + ": points");
+      const torch::Tensor pts = torch::from_blob(motion.samples.points.data(), {F, N, 3}, torch::kFloat32).clone();
       const torch::Tensor x0 = pts[0].contiguous();
       for (int64_t t = 0; t < d.frames; ++t)
-        d.instances.push_back({x0, pts[t].contiguous(), torch::Tensor(), torch::cat({fshape[row], fcodes[row][t]}),
-                               seq, t});
+        d.instances.push_back({x0, pts[t].contiguous(), torch::Tensor(),
+                               torch::cat({field.shape_codes[row], field.codes[row][t]}), seq, t});
     }
   }
   const torch::Tensor sel = torch::tensor(rows, torch::kInt64);
-  d.codes = fcodes.index_select(0, sel).contiguous();
-  if (cfg.kind == "motion") d.shape_codes = fshape.index_select(0, sel).contiguous();
+  d.codes = field.codes.index_select(0, sel).contiguous();
+  if (cfg.kind == "motion") d.shape_codes = field.shape_codes.index_select(0, sel).contiguous();
   return d;
+}
+
+// The code-only field at x (1, P, 3) for codes (1, C): what the dictionary is compared against.
+torch::Tensor field_eval(nn::FieldMLP& net, const torch::Tensor& codes, const torch::Tensor& x) {
+  const FieldConfig& c = net->config();
+  const torch::Tensor y = net->forward(codes.unsqueeze(1), nn::positional_encoding(x, c.frequencies)).squeeze(1);
+  return c.output == "offset" ? x + y : y;
 }
 
 // Per-instance error over all of its samples. Shape: main = mean |clamp(f) - clamp(sdf)| (the
@@ -173,34 +152,41 @@ double mean(const std::vector<double>& v) {
 
 }  // namespace
 
+cli::KeyTable compress_keys() {
+  cli::KeyTable k = {
+      cli::integer_key("k", 1, formats::kMaxFieldWidth, "SVD components kept per layer (k_l = min(k, out, in))"),
+      cli::integer_key("r", 0, formats::kMaxFieldWidth, "Rank of the shared residual"),
+      cli::integer_key("epochs", 0, cli::kMaxEpochs, "Fine-tuning epochs"),
+      cli::real_key("lr", 1e-12, 10, "Adam learning rate"),
+      cli::integer_key("lr_interval", 1, cli::kMaxEpochs, "Epochs between learning-rate reductions"),
+      cli::real_key("lr_factor", 1e-6, 1, "Learning-rate reduction factor"),
+      cli::real_key("residual_init_std", 0, 10, "Standard deviation of the residual factors' initialisation (0: zero residual)"),
+      cli::integer_key("batch_instances", 1, 1e6, "Instances per step (shape: sequences; motion: sequence-frames)"),
+      cli::integer_key("points_per_instance", 1, 1e8, "Samples per instance per step"),
+      cli::real_key("clamp", 1e-6, 10, "Shape: SDF clamp of the L1 loss (the loss is divided by it)"),
+      cli::text_key("loss", {"l1", "mse"}, "Motion: position loss")};
+  k[9].only_section = "shape_dict";
+  k[10].only_section = "motion_dict";
+  return k;
+}
+
 CompressSettings CompressSettings::from_json(const json& s, const std::string& kind, const std::string& where) {
   CompressSettings c;
   try {
-    c.k = require(s, "k", where).get<int64_t>();
-    c.r = require(s, "r", where).get<int64_t>();
-    c.epochs = require(s, "epochs", where).get<int64_t>();
-    c.lr = require(s, "lr", where).get<double>();
-    c.lr_interval = require(s, "lr_interval", where).get<int64_t>();
-    c.lr_factor = require(s, "lr_factor", where).get<double>();
-    c.residual_init_std = require(s, "residual_init_std", where).get<double>();
-    c.batch_instances = require(s, "batch_instances", where).get<int64_t>();
-    c.points_per_instance = require(s, "points_per_instance", where).get<int64_t>();
-    if (kind == "shape") c.clamp = s.value("clamp", 0.1);
-    if (kind == "motion") c.loss = s.value("loss", std::string("l1"));
-  } catch (const json::type_error& e) {
-    throw InputError(std::string("preset value of the wrong type: ") + e.what(), where);
+    c.k = s.at("k");
+    c.r = s.at("r");
+    c.epochs = s.at("epochs");
+    c.lr = s.at("lr");
+    c.lr_interval = s.at("lr_interval");
+    c.lr_factor = s.at("lr_factor");
+    c.residual_init_std = s.at("residual_init_std");
+    c.batch_instances = s.at("batch_instances");
+    c.points_per_instance = s.at("points_per_instance");
+    if (kind == "shape") c.clamp = s.at("clamp");
+    if (kind == "motion") c.loss = s.at("loss");
+  } catch (const json::exception& e) {
+    throw InputError(std::string("preset section is incomplete or mistyped: ") + e.what(), where);
   }
-  auto bad = [&](const std::string& what) { throw UsageError(where + ": " + what); };
-  if (c.k <= 0) bad("k must be positive");
-  if (c.r < 0) bad("r must not be negative");
-  if (c.epochs < 0) bad("epochs must not be negative");
-  if (!(c.lr > 0)) bad("lr must be positive");
-  if (c.lr_interval <= 0) bad("lr_interval must be positive");
-  if (!(c.lr_factor > 0)) bad("lr_factor must be positive");
-  if (!(c.residual_init_std >= 0)) bad("residual_init_std must not be negative");
-  if (c.batch_instances <= 0 || c.points_per_instance <= 0) bad("batch_instances and points_per_instance must be positive");
-  if (!(c.clamp > 0)) bad("clamp must be positive");
-  if (c.loss != "l1" && c.loss != "mse") bad("loss must be l1 or mse");
   return c;
 }
 
@@ -222,19 +208,7 @@ json report_json(const CompressReport& r) {
           {"points_per_second", r.points_per_second}};
 }
 
-std::string field_kind(const std::string& path) {
-  h5::Reader r(path);
-  const std::string fmt = r.format();
-  if (fmt != "dnf.shape-field" && fmt != "dnf.motion-field")
-    throw InputError("not a field file: format is '" + fmt + "', expected dnf.shape-field or dnf.motion-field", path,
-                     "--field takes the output of fit-shape or fit-motion");
-  r.expect_format(fmt, 1);
-  if (!r.has_attr("", "network")) throw InputError("missing attribute network", path);
-  const FieldConfig c = FieldConfig::from_json(r.attr("", "network"), path + ": network");
-  if ("dnf." + c.kind + "-field" != fmt)
-    throw InputError("network kind '" + c.kind + "' does not match format " + fmt, path);
-  return c.kind;
-}
+std::string field_kind(const std::string& path) { return formats::field_file_kind(h5::Reader(path)); }
 
 CompressReport svd_compress(const CompressJob& job) {
   const CompressSettings& s = job.settings;
@@ -243,16 +217,15 @@ CompressReport svd_compress(const CompressJob& job) {
   nn::configure_threads(job.threads);
   const torch::Device dev = nn::select_device(job.device);
 
-  const std::string kind = field_kind(job.field);
-  const h5::Reader field(job.field);
-  const FieldWeights fw = read_field_weights(field);
-  const FieldConfig& cfg = fw.config;
+  nn::Field field = nn::read_field(job.field);
+  const FieldConfig& cfg = field.config;
+  const std::string kind = cfg.kind;
   const bool shape = kind == "shape";
-  Data data = read_data(job, cfg, field);
+  Data data = read_data(job, field, job.field);
   const int64_t I = static_cast<int64_t>(data.instances.size());
 
   torch::manual_seed(job.seed);
-  DictionaryNetwork net(fw, s.k, s.r, s.residual_init_std);
+  DictionaryNetwork net(field.net, s.k, s.r, s.residual_init_std);
   const auto layout = net->token_layout();
   const int64_t Dc = net->coeff_dim();
   {
@@ -263,7 +236,7 @@ CompressReport svd_compress(const CompressJob& job) {
       e += b;
     }
     cli::info("dictionary k " + std::to_string(s.k) + ", r " + std::to_string(s.r) + ", feature " +
-              std::to_string(feature_dim(layout)) + " values; energy kept per layer " + e);
+              std::to_string(formats::layout_size(layout)) + " values; energy kept per layer " + e);
   }
 
   // Per-instance coefficients (I, Dc), all starting at [log s, 0].
@@ -271,9 +244,8 @@ CompressReport svd_compress(const CompressJob& job) {
   std::vector<torch::Tensor> codes_v;
   for (const auto& in : data.instances) codes_v.push_back(in.code);
   const torch::Tensor codes = torch::stack(codes_v).to(dev);  // (I, C)
-  FieldWeights fw_dev = fw;
-  for (auto& w : fw_dev.weight) w = w.to(dev);
-  for (auto& b : fw_dev.bias) b = b.to(dev);
+  field.net->to(dev);
+  for (auto& p : field.net->parameters()) p.requires_grad_(false);
   net->to(dev);
   coeffs = coeffs.to(dev);
 
@@ -281,7 +253,7 @@ CompressReport svd_compress(const CompressJob& job) {
     return net->forward(codes.narrow(0, i, 1), coeffs.narrow(0, i, 1), x, EvalPath::kAuto);
   };
   const Errors e_field = measure(data.instances, shape, s.clamp, dev, [&](int64_t i, const torch::Tensor& x) {
-    return field_forward(fw_dev, codes.narrow(0, i, 1), x);
+    return field_eval(field.net, codes.narrow(0, i, 1), x);
   });
   const Errors e_before = measure(data.instances, shape, s.clamp, dev, dict_model);
 
@@ -294,16 +266,26 @@ CompressReport svd_compress(const CompressJob& job) {
   ckpt.add("dictionary", *net);
   ckpt.add("optimizer", adam);
   ckpt.add("coefficients", coeffs);
-  const json fingerprint = {{"format", dict_format(kind)}, {"network", cfg.to_json()}, {"k", s.k},
+  const json fingerprint = {{"format", formats::dictionary_format(kind)}, {"network", cfg.to_json()}, {"k", s.k},
                             {"r", s.r},       {"names", data.names}, {"seed", job.seed},
                             {"batch", s.batch_instances}, {"points", s.points_per_instance}};
+  nn::StepRunner runner(job.scale, dev, "point evaluations");
   nn::TrainingLoop loop(ckpt, job.checkpoint, fingerprint, job.seed);
+  loop.set_writer(runner.is_root());
   loop.start();
   nn::TrainingState& st = loop.state();
   const int64_t B = std::min<int64_t>(s.batch_instances, I);
   const int64_t P = s.points_per_instance;
   const int64_t steps_per_epoch = (I + B - 1) / B;
-  const EvalPath path = job.path == EvalPath::kAuto ? choose_path(layer_shapes(cfg), net->ranks(), s.r, P) : job.path;
+  const EvalPath path = job.path == EvalPath::kAuto ? choose_path(cfg.layer_shapes(), net->ranks(), s.r, P) : job.path;
+  // Memory: every row keeps the layer activations (twice as many values on the factorised path);
+  // the composed path also keeps each instance's composed weights and their gradients.
+  double composed_values = 0;
+  for (const auto& l : cfg.layer_shapes()) composed_values += double(l.out) * double(l.in);
+  const double row_bytes = nn::detail::field_bytes_per_row(cfg, torch::kFloat32) * (path == EvalPath::kFactorised ? 2 : 1);
+  const double fixed_bytes = 16.0 * double(coeffs.numel() + nn::parameter_count(*net)) +
+                             (path == EvalPath::kComposed ? 12.0 * composed_values * double(B) : 0.0);
+  const std::vector<torch::Tensor> dense = net->parameters();
   cli::Progress progress("svd-compress", s.epochs);
   const double t0 = cli::now_seconds();
   int64_t steps = 0, evals = 0;
@@ -311,7 +293,7 @@ CompressReport svd_compress(const CompressJob& job) {
     const int64_t epoch = st.epoch;
     for (auto& g : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(g.options()).lr(s.lr * s.lr_scale(epoch));
-    std::mt19937_64 erng = nn::epoch_rng(job.seed, epoch);
+    Rng erng = nn::epoch_rng(job.seed, epoch);
     const std::vector<int64_t> order = permutation(I, erng);
     for (int64_t b = st.epoch_step; b < steps_per_epoch; ++b) {
       const int64_t lo = b * B, n = std::min(B, I - lo);
@@ -324,21 +306,26 @@ CompressReport svd_compress(const CompressJob& job) {
       }
       const torch::Tensor ids =
           torch::from_blob(const_cast<int64_t*>(order.data() + lo), {n}, torch::kInt64).clone().to(dev);
-      const torch::Tensor x = torch::stack(xs).to(dev), y = torch::stack(ys).to(dev);
-      const torch::Tensor pred =
-          net->forward(codes.index_select(0, ids), coeffs.index_select(0, ids), x, path);
-      torch::Tensor loss;
-      if (shape)
-        loss = (pred.clamp(-s.clamp, s.clamp) - y.clamp(-s.clamp, s.clamp)).abs().mean() / s.clamp;
-      else
-        loss = s.loss == "mse" ? (pred - y).pow(2).mean() : (pred - y).abs().mean();
+      const torch::Tensor x = torch::stack(xs).to(dev), y = torch::stack(ys).to(dev);  // (n, P, 3), (n, P, D)
+      const double denominator = double(y.numel()) * (shape ? s.clamp : 1.0);
       adam.zero_grad();
-      loss.backward();
+      const double local = runner.backward(runner.plan(n, 1, P, row_bytes, fixed_bytes), [&](const nn::Chunk& c) {
+        const torch::Tensor rows = ids.narrow(0, c.item_lo, c.items());
+        const torch::Tensor xc = x.narrow(0, c.item_lo, c.items()).narrow(1, c.point_lo, c.points());
+        const torch::Tensor yc = y.narrow(0, c.item_lo, c.items()).narrow(1, c.point_lo, c.points());
+        const torch::Tensor pred = net->forward(codes.index_select(0, rows), coeffs.index_select(0, rows), xc, path);
+        // The batch's mean (shape: clamped L1 divided by the clamp), this chunk's share.
+        torch::Tensor err;
+        if (shape) err = (pred.clamp(-s.clamp, s.clamp) - yc.clamp(-s.clamp, s.clamp)).abs();
+        else err = s.loss == "mse" ? (pred - yc).pow(2) : (pred - yc).abs();
+        return err.sum() / denominator;
+      });
+      const auto step = runner.reduce(local, dense, {{coeffs, ids}});
       adam.step();
       ++steps;
       evals += n * P;
       if (job.on_step) job.on_step(st.step + 1);
-      loop.end_step(loss.item<double>());
+      loop.end_step(step.loss, step.interrupted);
     }
     const double el = cli::now_seconds() - t0;
     char status[128];
@@ -354,32 +341,34 @@ CompressReport svd_compress(const CompressJob& job) {
 
   // Outputs: features [code | coefficients] per instance.
   const torch::Tensor coeffs_cpu = coeffs.cpu();
-  DictionaryOutput out;
+  formats::DictionaryFile out;
+  out.config = cfg;
+  out.k = s.k;
+  out.r = s.r;
+  out.layout = layout;
+  out.layers = net->layers();
   out.names = data.names;
   out.energy = net->energy();
-  out.loss = st.loss_history;
+  out.loss.assign(st.loss_history.begin(), st.loss_history.end());
   const int64_t S = static_cast<int64_t>(data.names.size());
+  const auto per_instance = [&](const std::vector<double>& v) {
+    const torch::Tensor t = torch::tensor(std::vector<float>(v.begin(), v.end()));
+    return nn::to_array(shape ? t : t.view({S, data.frames}));
+  };
+  out.codes = nn::to_array(data.codes);
   if (shape) {
-    out.features = torch::cat({data.codes, coeffs_cpu}, 1);
-    out.codes = data.codes;
-    out.error_field = torch::tensor(std::vector<float>(e_field.main.begin(), e_field.main.end()));
-    out.error_before = torch::tensor(std::vector<float>(e_before.main.begin(), e_before.main.end()));
-    out.error_after = torch::tensor(std::vector<float>(e_after.main.begin(), e_after.main.end()));
+    out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu}, 1));
   } else {
-    out.features = torch::cat({data.codes, coeffs_cpu.view({S, data.frames, Dc})}, 2);
-    out.codes = data.codes;
-    out.shape_codes = data.shape_codes;
-    auto grid = [&](const std::vector<double>& v) {
-      return torch::tensor(std::vector<float>(v.begin(), v.end())).view({S, data.frames});
-    };
-    out.error_field = grid(e_field.main);
-    out.error_before = grid(e_before.main);
-    out.error_after = grid(e_after.main);
+    out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu.view({S, data.frames, Dc})}, 2));
+    out.shape_codes = nn::to_array(data.shape_codes);
   }
+  out.quality_field = per_instance(e_field.main);
+  out.quality_before = per_instance(e_before.main);
+  out.quality_after = per_instance(e_after.main);
   CompressReport rep;
   rep.kind = kind;
   rep.instances = I;
-  rep.feature_dim = feature_dim(layout);
+  rep.feature_dim = formats::layout_size(layout);
   for (const auto& p : layout) rep.token_lengths.push_back(p.length);
   rep.energy = net->energy();
   rep.metric = shape ? "sdf_l1_clamped" : "position_l1";
@@ -405,19 +394,13 @@ CompressReport svd_compress(const CompressJob& job) {
   }
   rep.quality = q;
   out.quality = q;
-
-  h5::Provenance prov;
-  prov.format = dict_format(kind);
-  prov.producer = cli::program_name() + " (dnf4d 0.1.0)";
-  prov.command = job.command;
-  prov.config = job.config;
-  prov.seed = job.seed;
-  {
-    h5::Writer w(job.output, prov, job.force);
-    write_dictionary_file(w, net, out);
+  if (runner.is_root()) {
+    h5::Writer w(job.output, cli::provenance(job.config, job.seed, job.command), job.force);
+    formats::write_dictionary_file(w, out);
     w.commit();
   }
   loop.finish();
+  if (runner.is_root()) cli::info(runner.peak_memory());
   return rep;
 }
 

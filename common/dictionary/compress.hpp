@@ -1,6 +1,6 @@
 // svd-compress as a library call (torch-free header; the stage and the tests call it): build
 // the SVD dictionary of a trained shape or motion field, fine-tune the shared residual and the
-// per-instance coefficients against the instances' samples (SPEC 4) and write the
+// per-instance coefficients against the instances' samples (supplement sec. 1.1; docs/formats.md, dictionaries) and write the
 // dnf.shape-dict / dnf.motion-dict file with the features for diffusion.
 #pragma once
 #include <cstdint>
@@ -10,12 +10,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli/settings.hpp"
 #include "common/dictionary/evaluate.hpp"
 #include "common/nn/options.hpp"
 
 namespace dnf::dictionary {
 
-// One `shape_dict` or `motion_dict` preset section (pipelines/presets/*.json).
+// The keys of the `shape_dict` and `motion_dict` preset sections (clamp: shape only; loss:
+// motion only).
+cli::KeyTable compress_keys();
+
+// One `shape_dict` or `motion_dict` preset section (pipelines/presets/*.json), checked against
+// compress_keys().
 struct CompressSettings {
   int64_t k = 0, r = 0, epochs = 0;
   double lr = 1e-4, lr_factor = 0.5;
@@ -41,6 +47,7 @@ struct CompressJob {
   nlohmann::json config;             // the output's `config` attribute
   std::string command;
   nn::CheckpointOptions checkpoint;
+  nn::ScaleOptions scale;            // micro-batches and ranks
   std::function<void(int64_t step)> on_step;  // after every optimiser step (tests)
 };
 

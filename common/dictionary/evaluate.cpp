@@ -11,25 +11,28 @@
 namespace dnf::dictionary {
 
 struct Dictionary::Impl {
-  DictionaryFile file;
+  std::string source;  // the file, for messages
+  formats::DictionaryFile file;
+  DictionaryNetwork net{nullptr};
   EvalPath path = EvalPath::kAuto;
   int64_t chunk = 65536;
   int64_t evaluated = 0;
   // Composed weights of the last (codes, coefficients) seen.
   std::vector<float> cached_key;
   std::vector<torch::Tensor> cached_w;
+  torch::Device device{torch::kCPU};
 
   torch::Tensor run(const std::vector<float>& codes, const float* coeffs, const float* points, int64_t n) {
     torch::NoGradGuard no_grad;
-    DictionaryNetwork& net = file.net;
-    const torch::Tensor c = torch::from_blob(const_cast<float*>(codes.data()), {1, (int64_t)codes.size()}).clone();
-    const torch::Tensor q = torch::from_blob(const_cast<float*>(coeffs), {1, net->coeff_dim()}).clone();
+    DictionaryNetwork& net = this->net;
+    const torch::Tensor c = torch::from_blob(const_cast<float*>(codes.data()), {1, (int64_t)codes.size()}).to(device, false, true);
+    const torch::Tensor q = torch::from_blob(const_cast<float*>(coeffs), {1, net->coeff_dim()}).to(device, false, true);
     const torch::Tensor x = torch::from_blob(const_cast<float*>(points), {1, n, 3});
     const int64_t out_dim = net->config().output_dim;
     torch::Tensor out = torch::empty({n, out_dim});
     EvalPath p = path;
     if (p == EvalPath::kAuto)
-      p = choose_path(layer_shapes(net->config()), net->ranks(), net->r(), n);
+      p = choose_path(net->config().layer_shapes(), net->ranks(), net->r(), n);
     if (p == EvalPath::kComposed) {
       std::vector<float> key(codes);
       key.insert(key.end(), coeffs, coeffs + net->coeff_dim());
@@ -40,42 +43,49 @@ struct Dictionary::Impl {
     }
     for (int64_t s = 0; s < n; s += chunk) {
       const int64_t m = std::min(chunk, n - s);
-      const torch::Tensor xs = x.narrow(1, s, m);
+      const torch::Tensor xs = x.narrow(1, s, m).to(device);
       const torch::Tensor y = p == EvalPath::kComposed ? net->forward_composed(c, cached_w, xs)
                                                        : net->forward(c, q, xs, EvalPath::kFactorised);
-      out.narrow(0, s, m).copy_(y[0]);
+      out.narrow(0, s, m).copy_(y[0].cpu());
     }
     evaluated += n;
     return out;
   }
 };
 
-Dictionary::Dictionary(const std::string& path) : impl_(std::make_unique<Impl>(Impl{read_dictionary_file(path)})) {}
+Dictionary::Dictionary(const std::string& path, const std::string& device) : impl_(std::make_unique<Impl>()) {
+  LoadedDictionary d = load_dictionary(path);
+  impl_->source = path == "-" ? "<stdin>" : path;
+  impl_->file = std::move(d.file);
+  impl_->device = nn::select_device(device);
+  impl_->net = d.net;
+  impl_->net->to(impl_->device);
+}
 Dictionary::~Dictionary() = default;
 Dictionary::Dictionary(Dictionary&&) noexcept = default;
 Dictionary& Dictionary::operator=(Dictionary&&) noexcept = default;
 
-const std::string& Dictionary::path() const { return impl_->file.path; }
+const std::string& Dictionary::path() const { return impl_->source; }
 const std::string& Dictionary::kind() const { return impl_->file.config.kind; }
-const FieldConfig& Dictionary::network() const { return impl_->file.config; }
+const formats::FieldConfig& Dictionary::network() const { return impl_->file.config; }
 int64_t Dictionary::k() const { return impl_->file.k; }
 int64_t Dictionary::r() const { return impl_->file.r; }
-const std::vector<TokenPiece>& Dictionary::token_layout() const { return impl_->file.layout; }
-int64_t Dictionary::feature_dim() const { return dictionary::feature_dim(impl_->file.layout); }
+const formats::TokenLayout& Dictionary::token_layout() const { return impl_->file.layout; }
+int64_t Dictionary::feature_dim() const { return impl_->file.feature_dim(); }
 int64_t Dictionary::code_dim() const { return impl_->file.config.feature_code_dim(); }
 int64_t Dictionary::shape_code_dim() const { return impl_->file.config.code_dims.front(); }
-int64_t Dictionary::num_instances() const { return impl_->file.num_instances; }
-int64_t Dictionary::num_frames() const { return impl_->file.num_frames; }
+int64_t Dictionary::num_instances() const { return impl_->file.num_instances(); }
+int64_t Dictionary::num_frames() const { return impl_->file.num_frames(); }
 const std::vector<std::string>& Dictionary::names() const { return impl_->file.names; }
 
 std::vector<float> Dictionary::feature(int64_t instance, int64_t frame) const {
   const auto& f = impl_->file;
-  if (instance < 0 || instance >= f.num_instances || frame < 0 || frame >= f.num_frames)
+  if (instance < 0 || instance >= f.num_instances() || frame < 0 || frame >= f.num_frames())
     throw UsageError("instance " + std::to_string(instance) + " frame " + std::to_string(frame) +
-                     " is outside the dictionary's " + std::to_string(f.num_instances) + " x " +
-                     std::to_string(f.num_frames));
+                     " is outside the dictionary's " + std::to_string(f.num_instances()) + " x " +
+                     std::to_string(f.num_frames()));
   const int64_t D = feature_dim();
-  const float* p = f.features.data() + (instance * f.num_frames + frame) * D;
+  const float* p = f.features.data.data() + (instance * f.num_frames() + frame) * D;
   return std::vector<float>(p, p + D);
 }
 
@@ -85,9 +95,10 @@ std::vector<float> Dictionary::shape_code(int64_t instance) const {
     std::vector<float> feat = feature(instance);
     return std::vector<float>(feat.begin(), feat.begin() + code_dim());
   }
-  if (instance < 0 || instance >= f.num_instances) throw UsageError("instance out of range");
+  if (instance < 0 || instance >= f.num_instances()) throw UsageError("instance out of range");
   const int64_t Ls = shape_code_dim();
-  return std::vector<float>(f.shape_codes.begin() + instance * Ls, f.shape_codes.begin() + (instance + 1) * Ls);
+  const auto& sc = f.shape_codes.data;
+  return std::vector<float>(sc.begin() + instance * Ls, sc.begin() + (instance + 1) * Ls);
 }
 
 std::vector<float> Dictionary::shape_sdf(const std::vector<float>& feature, const float* points, int64_t n) const {

@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "common/dictionary/layout.hpp"
+#include "common/formats/field_config.hpp"
+#include "common/formats/token_layout.hpp"
 
 namespace dnf::dictionary {
 
@@ -19,18 +20,19 @@ enum class EvalPath { kAuto, kFactorised, kComposed };
 class Dictionary {
  public:
   // Reads a dnf.shape-dict or dnf.motion-dict file ("-" = stdin). Throws dnf::InputError
-  // (exit 3) naming the file and dataset when it is not a readable dictionary.
-  explicit Dictionary(const std::string& path);
+  // (exit 3) naming the file and dataset when it is not a readable dictionary. The networks run
+  // on `device` ("cpu", "cuda", "auto": CUDA when there is one).
+  explicit Dictionary(const std::string& path, const std::string& device = "cpu");
   ~Dictionary();
   Dictionary(Dictionary&&) noexcept;
   Dictionary& operator=(Dictionary&&) noexcept;
 
   const std::string& path() const;
   const std::string& kind() const;  // "shape" or "motion"
-  const FieldConfig& network() const;
+  const formats::FieldConfig& network() const;
   int64_t k() const;
   int64_t r() const;
-  const std::vector<TokenPiece>& token_layout() const;
+  const formats::TokenLayout& token_layout() const;
   int64_t feature_dim() const;     // D, the length of one feature vector
   int64_t code_dim() const;        // length of the feature's "code" piece (Ls or Lm)
   int64_t shape_code_dim() const;  // Ls

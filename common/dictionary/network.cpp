@@ -5,71 +5,16 @@
 #include <cmath>
 
 #include "common/io/error.hpp"
+#include "common/nn/encoding.hpp"
+#include "common/nn/tensor_io.hpp"
 
 namespace dnf::dictionary {
-
-torch::Tensor positional_encoding(const torch::Tensor& x, int64_t frequencies) {
-  std::vector<torch::Tensor> parts;
-  parts.reserve(1 + 2 * frequencies);
-  parts.push_back(M_PI * x);
-  double f = 1.0;
-  for (int64_t i = 0; i < frequencies; ++i, f *= 2.0) {
-    const torch::Tensor a = (f * M_PI) * x;
-    parts.push_back(torch::sin(a));
-    parts.push_back(torch::cos(a));
-  }
-  return torch::cat(parts, -1);
-}
-
-torch::Tensor fold_weight_norm(const torch::Tensor& v, const torch::Tensor& g) {
-  const torch::Tensor vd = v.to(torch::kFloat64);
-  const torch::Tensor gd = g.to(torch::kFloat64).reshape({-1, 1});
-  const torch::Tensor norm = vd.norm(2, {1}, /*keepdim=*/true);
-  return (gd * vd / norm).to(torch::kFloat32);
-}
-
-namespace {
-
-torch::Tensor to_tensor(const h5::Array<float>& a) {
-  std::vector<int64_t> shape(a.shape.begin(), a.shape.end());
-  return torch::from_blob(const_cast<float*>(a.data.data()), shape, torch::kFloat32).clone();
-}
-
-}  // namespace
-
-FieldWeights read_field_weights(const h5::Reader& r) {
-  FieldWeights f;
-  const std::string where = r.path();
-  if (!r.has_attr("", "network")) throw InputError("missing attribute network", where);
-  f.config = FieldConfig::from_json(r.attr("", "network"), where + ": network");
-  const auto shapes = layer_shapes(f.config);
-  for (size_t l = 0; l < shapes.size(); ++l) {
-    const std::string g = "network/layer" + std::to_string(l) + "/";
-    const int64_t out = shapes[l].out, in = shapes[l].in;
-    torch::Tensor w;
-    if (r.has(g + "weight_v")) {
-      const torch::Tensor v = to_tensor(r.read_f32(g + "weight_v", {out, in}));
-      const h5::Array<float> ga = r.read_f32(g + "weight_g");
-      if (ga.size() != out) throw InputError("weight_g has " + std::to_string(ga.size()) + " values, expected " +
-                                                 std::to_string(out), where + ": " + g + "weight_g");
-      w = fold_weight_norm(v, to_tensor(ga).reshape({out}));
-    } else {
-      w = to_tensor(r.read_f32(g + "weight", {out, in}));
-    }
-    torch::Tensor b = to_tensor(r.read_f32(g + "bias", {out}));
-    if (!torch::isfinite(w).all().item<bool>() || !torch::isfinite(b).all().item<bool>())
-      throw InputError("layer " + std::to_string(l) + " has non-finite weights", where + ": " + g);
-    f.weight.push_back(w);
-    f.bias.push_back(b);
-  }
-  return f;
-}
 
 namespace {
 
 torch::Tensor network_input(const FieldConfig& c, const torch::Tensor& codes, const torch::Tensor& x) {
   const int64_t B = x.size(0), P = x.size(1);
-  return torch::cat({codes.unsqueeze(1).expand({B, P, codes.size(1)}), positional_encoding(x, c.frequencies)}, -1);
+  return torch::cat({codes.unsqueeze(1).expand({B, P, codes.size(1)}), nn::positional_encoding(x, c.frequencies)}, -1);
 }
 
 torch::Tensor output_of(const FieldConfig& c, const torch::Tensor& out, const torch::Tensor& x) {
@@ -78,24 +23,11 @@ torch::Tensor output_of(const FieldConfig& c, const torch::Tensor& out, const to
 
 void check_inputs(const FieldConfig& c, const torch::Tensor& codes, const torch::Tensor& x) {
   TORCH_CHECK(x.dim() == 3 && x.size(2) == 3, "points must be (B, P, 3)");
-  TORCH_CHECK(codes.dim() == 2 && codes.size(0) == x.size(0) && codes.size(1) == c.code_total(),
-              "codes must be (B, ", c.code_total(), ")");
+  TORCH_CHECK(codes.dim() == 2 && codes.size(0) == x.size(0) && codes.size(1) == c.code_dim(),
+              "codes must be (B, ", c.code_dim(), ")");
 }
 
 }  // namespace
-
-torch::Tensor field_forward(const FieldWeights& f, const torch::Tensor& codes, const torch::Tensor& x) {
-  const FieldConfig& c = f.config;
-  check_inputs(c, codes, x);
-  const torch::Tensor input = network_input(c, codes, x);
-  torch::Tensor h = input;
-  for (int64_t l = 0; l <= c.depth; ++l) {
-    if (c.has_skip() && l == c.skip_layer) h = torch::cat({h, input}, -1);
-    h = torch::matmul(h, f.weight[l].t()) + f.bias[l];
-    if (l < c.depth) h = torch::relu(h);
-  }
-  return output_of(c, h, x);
-}
 
 double path_cost(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
                  int64_t points, EvalPath path) {
@@ -154,30 +86,31 @@ DictionaryNetworkImpl::DictionaryNetworkImpl(const FieldConfig& config, int64_t 
     : config_(config), k_(k), r_(r) {
   if (k <= 0) throw UsageError("dictionary rank k must be positive");
   if (r < 0) throw UsageError("residual rank r must not be negative");
-  ranks_ = kept_ranks(config_, k_);
+  ranks_ = config_.kept_ranks(k_);
   make_layers();
   energy_.assign(layers_.size(), 1.0);
 }
 
 void DictionaryNetworkImpl::make_layers() {
-  const auto shapes = layer_shapes(config_);
+  const auto shapes = config_.layer_shapes();
   for (size_t l = 0; l < shapes.size(); ++l)
     layers_.push_back(register_module("layer" + std::to_string(l),
                                       DictionaryLayer(shapes[l].out, shapes[l].in, ranks_[l], r_)));
 }
 
-DictionaryNetworkImpl::DictionaryNetworkImpl(const FieldWeights& field, int64_t k, int64_t r, double residual_std)
-    : DictionaryNetworkImpl(field.config, k, r) {
+DictionaryNetworkImpl::DictionaryNetworkImpl(const nn::FieldMLP& field, int64_t k, int64_t r, double residual_std)
+    : DictionaryNetworkImpl(field->config(), k, r) {
   torch::NoGradGuard no_grad;
   std::vector<torch::Tensor> init;
   for (size_t l = 0; l < layers_.size(); ++l) {
     auto& L = *layers_[l];
     // SVD in double: the full-rank round trip must reproduce the field to 1e-5.
-    const auto [u, s, vh] = torch::linalg_svd(field.weight[l].to(torch::kFloat64), /*full_matrices=*/false);
+    const auto [u, s, vh] = torch::linalg_svd(field->weight(int64_t(l), torch::kFloat64).detach().cpu(),
+                                              /*full_matrices=*/false);
     const int64_t kl = ranks_[l];
     L.U.copy_(u.narrow(1, 0, kl));
     L.Vt.copy_(vh.narrow(0, 0, kl));
-    L.bias.copy_(field.bias[l]);
+    L.bias.copy_(field->bias(int64_t(l)).detach().cpu());
     const double total = (s * s).sum().item<double>();
     const double kept = (s.narrow(0, 0, kl) * s.narrow(0, 0, kl)).sum().item<double>();
     energy_[l] = total > 0 ? kept / total : 1.0;
@@ -210,7 +143,7 @@ torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const t
                                              const torch::Tensor& x, EvalPath path) {
   TORCH_CHECK(coeffs.dim() == 2 && coeffs.size(0) == x.size(0) && coeffs.size(1) == coeff_dim(),
               "coefficients must be (B, ", coeff_dim(), ")");
-  if (path == EvalPath::kAuto) path = choose_path(layer_shapes(config_), ranks_, r_, x.size(1));
+  if (path == EvalPath::kAuto) path = choose_path(config_.layer_shapes(), ranks_, r_, x.size(1));
   if (path == EvalPath::kComposed) return forward_composed(codes, compose_all(coeffs), x);
   const torch::Tensor input = input_of(codes, x);
   torch::Tensor h = input;
@@ -248,45 +181,24 @@ torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes
   return finish(h, x);
 }
 
-namespace {
-
-void write_tensor(h5::Writer& w, const std::string& name, const torch::Tensor& t) {
-  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
-  h5::Shape shape(c.sizes().begin(), c.sizes().end());
-  w.write(name, c.data_ptr<float>(), shape);
+std::vector<formats::DictionaryLayer> DictionaryNetworkImpl::layers() const {
+  std::vector<formats::DictionaryLayer> out;
+  for (const auto& L : layers_)
+    out.push_back({nn::to_array(L->U), nn::to_array(L->Vt), nn::to_array(L->bias), nn::to_array(L->Ru), nn::to_array(L->Rv)});
+  return out;
 }
 
-}  // namespace
-
-void DictionaryNetworkImpl::write(h5::Writer& w) const {
-  for (size_t l = 0; l < layers_.size(); ++l) {
-    const std::string g = "dictionary/layer" + std::to_string(l) + "/";
-    const auto& L = *layers_[l];
-    write_tensor(w, g + "U", L.U);
-    write_tensor(w, g + "Vt", L.Vt);
-    write_tensor(w, g + "bias", L.bias);
-    write_tensor(w, g + "Ru", L.Ru);
-    write_tensor(w, g + "Rv", L.Rv);
-  }
-}
-
-void DictionaryNetworkImpl::read(const h5::Reader& r) {
+void DictionaryNetworkImpl::load(const std::vector<formats::DictionaryLayer>& layers) {
   torch::NoGradGuard no_grad;
+  TORCH_CHECK(layers.size() == layers_.size(), "dictionary: ", layers.size(), " layers for a network of ", layers_.size());
   for (size_t l = 0; l < layers_.size(); ++l) {
-    const std::string g = "dictionary/layer" + std::to_string(l) + "/";
     auto& L = *layers_[l];
-    const auto load = [&](const std::string& name, torch::Tensor& t) {
-      const h5::Shape shape(t.sizes().begin(), t.sizes().end());
-      torch::Tensor v = to_tensor(r.read_f32(g + name, shape));
-      if (!torch::isfinite(v).all().item<bool>())
-        throw InputError("non-finite values", r.path() + ": " + g + name);
-      t.copy_(v);
-    };
-    load("U", L.U);
-    load("Vt", L.Vt);
-    load("bias", L.bias);
-    load("Ru", L.Ru);
-    load("Rv", L.Rv);
+    const auto& a = layers[l];
+    L.U.copy_(nn::to_tensor(a.U));
+    L.Vt.copy_(nn::to_tensor(a.Vt));
+    L.bias.copy_(nn::to_tensor(a.bias));
+    L.Ru.copy_(nn::to_tensor(a.Ru));
+    L.Rv.copy_(nn::to_tensor(a.Rv));
   }
 }
 

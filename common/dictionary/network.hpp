@@ -1,4 +1,4 @@
-// The dictionary network (SPEC 4): every linear layer of a trained field factorised by SVD,
+// The dictionary network (docs/formats.md "Dictionaries"): every linear layer of a trained field factorised by SVD,
 // truncated to k_l components (U_l, V_l^T, bias frozen and shared), extended by a shared
 // trainable residual R^u_l R^v_l of rank r, and driven per instance by coefficient vectors
 // (sigma_l, rho_l) used through exp():
@@ -10,29 +10,15 @@
 #include <torch/torch.h>
 
 #include "common/dictionary/evaluate.hpp"
-#include "common/dictionary/layout.hpp"
-#include "common/io/h5.hpp"
+#include "common/formats/dictionary_file.hpp"
+#include "common/formats/token_layout.hpp"
+#include "common/nn/field.hpp"
 
 namespace dnf::dictionary {
 
-// (..., 3) -> (..., 3 + 6F): [pi x, then for f = 1, 2, 4, ..., 2^(F-1): sin(f pi x), cos(f pi x)].
-torch::Tensor positional_encoding(const torch::Tensor& x, int64_t frequencies);
-
-// A trained field with weight normalisation folded in: weight[l] (out, in), bias[l] (out).
-struct FieldWeights {
-  FieldConfig config;
-  std::vector<torch::Tensor> weight, bias;  // float32, CPU
-};
-
-// W = g * v / ||v_row|| (computed in double).
-torch::Tensor fold_weight_norm(const torch::Tensor& v, const torch::Tensor& g);
-// Reads `network` and network/layer<l>/{weight_v, weight_g | weight, bias} of a field file,
-// checking every shape against the recorded structure (InputError naming file and dataset).
-FieldWeights read_field_weights(const h5::Reader& r);
-
-// The code-only field itself: codes (B, C) = the network's code input ([z_s] or [z_s, z_m]),
-// x (B, P, 3) -> (B, P, output_dim) after tanh / offset.
-torch::Tensor field_forward(const FieldWeights& f, const torch::Tensor& codes, const torch::Tensor& x);
+using formats::FieldConfig;
+using formats::LayerShape;
+using formats::TokenLayout;
 
 // Multiply-adds per instance of one pass over P points through all layers.
 double path_cost(const std::vector<LayerShape>& shapes, const std::vector<int64_t>& ranks, int64_t r,
@@ -61,16 +47,17 @@ class DictionaryNetworkImpl : public torch::nn::Module {
  public:
   // Layers of the right shapes with zero weights (to be filled, e.g. from a file).
   DictionaryNetworkImpl(const FieldConfig& config, int64_t k, int64_t r);
-  // From a trained field: SVD of every folded weight, truncation, residual init N(0, std^2)
-  // (std 0: an exactly zero residual). Also returns the initial coefficients through
-  // initial_coefficients(): sigma = log s (the fine-tune starts at the truncated field), rho = 0.
-  DictionaryNetworkImpl(const FieldWeights& field, int64_t k, int64_t r, double residual_std);
+  // From a trained field (nn's FieldMLP): SVD of every layer's weight (weight norm folded in, in
+  // double), truncation, residual init N(0, std^2) (std 0: an exactly zero residual). The
+  // initial coefficients (initial_coefficients()): sigma = log s (the fine-tune starts at the
+  // truncated field), rho = 0.
+  DictionaryNetworkImpl(const nn::FieldMLP& field, int64_t k, int64_t r, double residual_std);
 
   const FieldConfig& config() const { return config_; }
   int64_t k() const { return k_; }
   int64_t r() const { return r_; }
   const std::vector<int64_t>& ranks() const { return ranks_; }
-  std::vector<TokenPiece> token_layout() const { return dnf::dictionary::token_layout(config_, k_, r_); }
+  TokenLayout token_layout() const { return formats::token_layout(config_, k_, r_); }
   int64_t coeff_dim() const;  // sum over layers of k_l + r
   // (coeff_dim) [log s_0 (k_0), rho_0 = 0 (r) | ...]; only set by the field constructor.
   const torch::Tensor& initial_coefficients() const { return init_coeffs_; }
@@ -88,9 +75,9 @@ class DictionaryNetworkImpl : public torch::nn::Module {
   torch::Tensor forward_composed(const torch::Tensor& codes, const std::vector<torch::Tensor>& w,
                                  const torch::Tensor& x);
 
-  // dictionary/layer<l>/{U, Vt, bias, Ru, Rv}.
-  void write(h5::Writer& w) const;
-  void read(const h5::Reader& r);
+  // The layers as stored (formats::DictionaryLayer), and back (shapes checked by the reader).
+  std::vector<formats::DictionaryLayer> layers() const;
+  void load(const std::vector<formats::DictionaryLayer>& layers);
 
  private:
   void make_layers();

@@ -1,1 +1,1 @@
-dnf_library(diffusion TORCH DEPS dnf_nn dnf_io dnf_cli)
+dnf_library(diffusion TORCH DEPS dnf_cli dnf_formats dnf_io dnf_nn nlohmann_json::nlohmann_json)

@@ -8,7 +8,7 @@ namespace dnf::diffusion {
 
 torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev) {
   const double ab = s.abar(t), ab_prev = s.abar(t_prev);
-  // eps written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the same as SPEC's form, better rounded.
+  // eps written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the same as the paper's form, better rounded.
   auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
   return std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
 }

@@ -1,4 +1,4 @@
-// Deterministic DDIM sampling (eta = 0, SPEC 6) over any descending subset of the diffusion
+// Deterministic DDIM sampling (eta = 0, supplement sec. 1.3) over any descending subset of the diffusion
 // steps, and the sliding-window out-painting that makes motion windows longer than the model's.
 #pragma once
 #include <cstdint>
@@ -35,7 +35,7 @@ struct OutpaintTrace {
 
 // How the context slots of an out-painting pass are filled before each denoising step.
 enum class ContextMode {
-  // SPEC 6 and the reference: the context noised to the current step, fresh noise every step.
+  // supplement sec. 1.3 and the reference: the context noised to the current step, fresh noise every step.
   // Even an exact denoiser then continues the context only loosely (the new frames settle on a
   // window the noised context merely allows), so pass boundaries can jump.
   renoise,
@@ -59,7 +59,7 @@ torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int6
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
                               std::vector<torch::Generator>& gens, ContextMode mode,
                               const OutpaintTrace* trace = nullptr);
-// The SPEC procedure (ContextMode::renoise) with a plain denoiser.
+// The paper's procedure (ContextMode::renoise) with a plain denoiser.
 torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
                               std::vector<torch::Generator>& gens, const OutpaintTrace* trace = nullptr);

@@ -1,60 +1,32 @@
 // Token layouts, model configurations and their parameter counts.
 #include "common/diffusion/model_config.hpp"
 
-#include <stdexcept>
+#include "common/formats/json_attr.hpp"
+#include "common/io/error.hpp"
 
 namespace dnf::diffusion {
 
-TokenLayout layout_from_json(const nlohmann::json& j0) {
-  const nlohmann::json j = j0.is_string() ? nlohmann::json::parse(j0.get<std::string>()) : j0;
-  if (!j.is_array() || j.empty()) throw std::invalid_argument("token_layout must be a non-empty JSON list");
-  TokenLayout l;
-  for (const auto& p : j) {
-    if (!p.is_object() || !p.contains("name") || !p.contains("length") || !p["length"].is_number_integer())
-      throw std::invalid_argument("token_layout entries must be {\"name\": ..., \"length\": N}");
-    TokenPiece t{p["name"].get<std::string>(), p["length"].get<int64_t>()};
-    if (t.length < 1) throw std::invalid_argument("token_layout piece '" + t.name + "' has length < 1");
-    l.push_back(t);
-  }
-  return l;
+namespace {
+void check_sizes(int64_t width, int64_t blocks, int64_t heads, const std::string& where) {
+  if (width < 1 || width > 65536 || blocks < 0 || blocks > 1024 || heads < 1 || width % heads != 0)
+    throw InputError("model width must be a positive multiple of heads (at most 65536), blocks in [0, 1024]", where);
 }
-
-nlohmann::json layout_to_json(const TokenLayout& l) {
-  nlohmann::json j = nlohmann::json::array();
-  for (const auto& p : l) j.push_back({{"name", p.name}, {"length", p.length}});
-  return j;
-}
-
-int64_t layout_size(const TokenLayout& l) {
-  int64_t n = 0;
-  for (const auto& p : l) n += p.length;
-  return n;
-}
-
-bool same_layout(const TokenLayout& a, const TokenLayout& b) {
-  if (a.size() != b.size()) return false;
-  for (size_t i = 0; i < a.size(); ++i)
-    if (a[i].name != b[i].name || a[i].length != b[i].length) return false;
-  return true;
-}
-
-static void check_sizes(int64_t width, int64_t blocks, int64_t heads) {
-  if (width < 1 || blocks < 0 || heads < 1 || width % heads != 0)
-    throw std::invalid_argument("model width must be a positive multiple of heads and blocks >= 0");
-}
+}  // namespace
 
 nlohmann::json ShapeModelConfig::to_json() const {
   return {{"kind", "shape"}, {"token_layout", layout_to_json(layout)}, {"width", width}, {"blocks", blocks},
           {"heads", heads}, {"time_frequencies", kTimeFrequencies}};
 }
 
-ShapeModelConfig ShapeModelConfig::from_json(const nlohmann::json& j) {
+ShapeModelConfig ShapeModelConfig::from_json(const nlohmann::json& j, const std::string& where) {
+  using formats::json_get;
   ShapeModelConfig c;
-  c.layout = layout_from_json(j.at("token_layout"));
-  c.width = j.at("width").get<int64_t>();
-  c.blocks = j.at("blocks").get<int64_t>();
-  c.heads = j.at("heads").get<int64_t>();
-  check_sizes(c.width, c.blocks, c.heads);
+  if (!j.contains("token_layout")) throw InputError("model has no token_layout", where);
+  c.layout = formats::layout_from_json(j["token_layout"], where);
+  c.width = json_get<int64_t>(j, "width", where);
+  c.blocks = json_get<int64_t>(j, "blocks", where);
+  c.heads = json_get<int64_t>(j, "heads", where);
+  check_sizes(c.width, c.blocks, c.heads, where);
   return c;
 }
 
@@ -69,20 +41,23 @@ nlohmann::json MotionModelConfig::to_json() const {
           {"time_frequencies", kTimeFrequencies}};
 }
 
-MotionModelConfig MotionModelConfig::from_json(const nlohmann::json& j) {
+MotionModelConfig MotionModelConfig::from_json(const nlohmann::json& j, const std::string& where) {
+  using formats::json_get;
   MotionModelConfig c;
-  c.layout = layout_from_json(j.at("token_layout"));
-  c.shape_layout = layout_from_json(j.at("shape_token_layout"));
-  c.window = j.at("window").get<int64_t>();
-  c.width = j.at("width").get<int64_t>();
-  c.blocks = j.at("blocks").get<int64_t>();
-  c.heads = j.at("heads").get<int64_t>();
-  c.condition = j.at("condition").get<std::string>();
-  c.clean_context = j.value("clean_context", false);
-  check_sizes(c.width, c.blocks, c.heads);
-  if (c.window < 1) throw std::invalid_argument("window must be >= 1");
+  if (!j.contains("token_layout") || !j.contains("shape_token_layout"))
+    throw InputError("model has no token_layout or shape_token_layout", where);
+  c.layout = formats::layout_from_json(j["token_layout"], where);
+  c.shape_layout = formats::layout_from_json(j["shape_token_layout"], where);
+  c.window = json_get<int64_t>(j, "window", where);
+  c.width = json_get<int64_t>(j, "width", where);
+  c.blocks = json_get<int64_t>(j, "blocks", where);
+  c.heads = json_get<int64_t>(j, "heads", where);
+  c.condition = json_get<std::string>(j, "condition", where);
+  c.clean_context = j.contains("clean_context") ? json_get<bool>(j, "clean_context", where) : false;
+  check_sizes(c.width, c.blocks, c.heads, where);
+  if (c.window < 1 || c.window > 1024) throw InputError("window must be in [1, 1024]", where);
   if (c.condition != "tokens" && c.condition != "latent")
-    throw std::invalid_argument("condition must be 'tokens' or 'latent', not '" + c.condition + "'");
+    throw InputError("condition must be 'tokens' or 'latent', not '" + c.condition + "'", where);
   return c;
 }
 
@@ -114,6 +89,20 @@ int64_t count_parameters(const MotionModelConfig& c) {
   if (tokens) cond = projections(c.shape_layout, w, false) + layer_norm(w) + int64_t(c.shape_layout.size()) * w;
   return projections(c.layout, w, true) + layer_norm(w) + n * w + c.window * layout_size(c.layout) + cond + c.blocks * block +
          layer_norm(w) + heads(c.layout, w);
+}
+
+double bytes_per_example(const ShapeModelConfig& c) {
+  const double n = double(c.layout.size()) + 1, w = double(c.width), h = double(c.heads);
+  const double per_block = 16 * n * w + 2 * h * n * n;
+  return 4.0 * (double(c.blocks) * per_block + 4 * n * w + 2.0 * double(layout_size(c.layout)));
+}
+
+double bytes_per_example(const MotionModelConfig& c) {
+  const double p = double(c.layout.size()) + 1, W = double(c.window), n = W * p, w = double(c.width),
+               h = double(c.heads);
+  const double m = c.condition == "tokens" ? double(c.shape_layout.size()) : 1.0;
+  const double per_block = 28 * n * w + 2 * h * (W * p * p + p * W * W + n * m);
+  return 4.0 * (double(c.blocks) * per_block + 4.0 * W * double(layout_size(c.layout)) + 4 * n * w);
 }
 
 }  // namespace dnf::diffusion

@@ -1,6 +1,7 @@
 // Prior files: model weights under model/, config in attributes.
 #include "common/diffusion/prior.hpp"
 
+#include "common/formats/prior_file.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/tensor_io.hpp"
 
@@ -39,80 +40,82 @@ DiffusionConfig DiffusionConfig::from_json(const nlohmann::json& j) {
 }
 
 namespace {
-void write_stats(h5::Writer& w, const std::string& prefix, const Standardizer& s) {
+void to_file(const Standardizer& s, h5::Array<float>& mean, h5::Array<float>& std) {
   if (!s.on()) return;
-  nn::write_tensor(w, prefix + "_mean", s.mean);
-  nn::write_tensor(w, prefix + "_std", s.std);
+  mean = nn::to_array(s.mean);
+  std = nn::to_array(s.std);
 }
 
-Standardizer read_stats(const h5::Reader& r, const std::string& prefix, int64_t dim) {
+Standardizer from_file(const h5::Array<float>& mean, const h5::Array<float>& std, int64_t dim, const std::string& what,
+                       const std::string& where) {
   Standardizer s;
-  if (!r.has(prefix + "_mean")) return s;
-  s.mean = nn::read_tensor(r, prefix + "_mean", {dim});
-  s.std = nn::read_tensor(r, prefix + "_std", {dim});
-  if (!(s.std > 0).all().item<bool>()) throw InputError("dataset " + prefix + "_std has a value <= 0", r.path());
+  if (mean.data.empty()) return s;
+  if (mean.dim(0) != dim)
+    throw InputError(what + " statistics have " + std::to_string(mean.dim(0)) + " values, the model expects " +
+                         std::to_string(dim),
+                     where);
+  s.mean = nn::to_tensor(mean);
+  s.std = nn::to_tensor(std);
   return s;
 }
 
-void write_common(h5::Writer& w, const nlohmann::json& model, const DiffusionConfig& d, const std::vector<float>& loss,
-                  const torch::nn::Module& net) {
-  w.set_attr("", "model", model.dump());
-  w.set_attr("", "diffusion", d.to_json().dump());
-  w.set_attr("", "token_layout", model.at("token_layout").dump());
-  nn::write_module(w, "model", net);
-  w.write("loss", loss.data(), h5::Shape{int64_t(loss.size())});
+formats::PriorFile common_file(const std::string& kind, const nlohmann::json& model, const DiffusionConfig& d,
+                               const std::vector<float>& loss, const torch::nn::Module& net) {
+  formats::PriorFile f;
+  f.kind = kind;
+  f.model = model;
+  f.diffusion = d.to_json();
+  f.parameters = nn::module_arrays(net);
+  f.loss = loss;
+  return f;
 }
 
-template <class F>
-auto parse_attr(const h5::Reader& r, const std::string& key, F f) {
-  if (!r.has_attr("", key)) throw InputError("no '" + key + "' attribute", r.path());
+DiffusionConfig diffusion_of(const formats::PriorFile& f, const std::string& where) {
   try {
-    auto j = r.attr("", key);
-    return f(j.is_string() ? nlohmann::json::parse(j.get<std::string>()) : j);
+    return DiffusionConfig::from_json(f.diffusion);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
-    throw InputError("bad '" + key + "' attribute: " + e.what(), r.path());
+    throw InputError(std::string("bad diffusion attribute: ") + e.what(), where);
   }
 }
 }  // namespace
 
 void write_prior(h5::Writer& w, const ShapePrior& p) {
-  write_common(w, p.config.to_json(), p.diffusion, p.loss, *p.net);
-  write_stats(w, "feature", p.stats);
+  formats::PriorFile f = common_file("shape", p.config.to_json(), p.diffusion, p.loss, *p.net);
+  to_file(p.stats, f.feature_mean, f.feature_std);
+  formats::write_prior_file(w, f);
 }
 
 void write_prior(h5::Writer& w, const MotionPrior& p) {
-  write_common(w, p.config.to_json(), p.diffusion, p.loss, *p.net);
-  w.set_attr("", "shape_token_layout", layout_to_json(p.config.shape_layout).dump());
-  write_stats(w, "feature", p.stats);
-  write_stats(w, "condition", p.condition_stats);
+  formats::PriorFile f = common_file("motion", p.config.to_json(), p.diffusion, p.loss, *p.net);
+  to_file(p.stats, f.feature_mean, f.feature_std);
+  to_file(p.condition_stats, f.condition_mean, f.condition_std);
+  formats::write_prior_file(w, f);
 }
 
 ShapePrior read_shape_prior(const std::string& path) {
-  h5::Reader r(path);
-  r.expect_format("dnf.shape-prior", 1);
+  const formats::PriorFile f = formats::read_prior_file(path, "shape");
   ShapePrior p;
-  p.config = parse_attr(r, "model", [](const nlohmann::json& j) { return ShapeModelConfig::from_json(j); });
-  p.diffusion = parse_attr(r, "diffusion", [](const nlohmann::json& j) { return DiffusionConfig::from_json(j); });
+  p.config = ShapeModelConfig::from_json(f.model, path + ": model");
+  p.diffusion = diffusion_of(f, path);
   p.net = ShapeTransformer(p.config);
-  nn::read_module(r, "model", *p.net);
-  p.stats = read_stats(r, "feature", layout_size(p.config.layout));
-  if (r.has("loss")) p.loss = r.read_f32("loss", {-1}).data;
+  nn::load_module(*p.net, f.parameters, path + ": model");
+  p.stats = from_file(f.feature_mean, f.feature_std, layout_size(p.config.layout), "feature", path);
+  p.loss = f.loss;
   return p;
 }
 
 MotionPrior read_motion_prior(const std::string& path) {
-  h5::Reader r(path);
-  r.expect_format("dnf.motion-prior", 1);
+  const formats::PriorFile f = formats::read_prior_file(path, "motion");
   MotionPrior p;
-  p.config = parse_attr(r, "model", [](const nlohmann::json& j) { return MotionModelConfig::from_json(j); });
-  p.diffusion = parse_attr(r, "diffusion", [](const nlohmann::json& j) { return DiffusionConfig::from_json(j); });
+  p.config = MotionModelConfig::from_json(f.model, path + ": model");
+  p.diffusion = diffusion_of(f, path);
   p.net = MotionTransformer(p.config);
-  nn::read_module(r, "model", *p.net);
-  p.stats = read_stats(r, "feature", layout_size(p.config.layout));
-  p.condition_stats = read_stats(r, "condition", p.config.condition_dim());
-  if (r.has("loss")) p.loss = r.read_f32("loss", {-1}).data;
+  nn::load_module(*p.net, f.parameters, path + ": model");
+  p.stats = from_file(f.feature_mean, f.feature_std, layout_size(p.config.layout), "feature", path);
+  p.condition_stats = from_file(f.condition_mean, f.condition_std, p.config.condition_dim(), "condition", path);
+  p.loss = f.loss;
   return p;
 }
 

@@ -1,5 +1,5 @@
 // sample: shape features by DDIM from the shape prior, then motion features of any length by
-// the motion prior's sliding-window out-painting (SPEC 6).
+// the motion prior's sliding-window out-painting (supplement sec. 1.3).
 #include <cstdio>
 #include <map>
 
@@ -8,18 +8,18 @@
 #include "common/diffusion/features.hpp"
 #include "common/diffusion/prior.hpp"
 #include "common/diffusion/train.hpp"
+#include "common/formats/generated_file.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
+#include "common/io/random.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/tensor_io.hpp"
 
 namespace dnf::diffusion {
 
-namespace {
-std::string layout_text(const TokenLayout& l) { return layout_to_json(l).dump(); }
-
-// Seed streams: item i's shape noise and motion noise are independent of the batch and count.
-constexpr uint64_t kShapeStream = 1, kMotionStream = 2;
-}  // namespace
+// Item i's shape noise and motion noise come from their own streams (common/io/random.hpp),
+// independent of the batch and the count.
+using formats::layout_text;
 
 SampleReport sample(const SampleJob& job) {
   io::check_output_path(job.output, job.force);
@@ -61,7 +61,7 @@ SampleReport sample(const SampleJob& job) {
     for (int64_t lo = 0; lo < job.count; lo += job.batch) {
       const int64_t n = std::min(job.batch, job.count - lo);
       std::vector<torch::Generator> gens;
-      for (int64_t i = lo; i < lo + n; ++i) gens.push_back(make_generator(derive_seed(derive_seed(job.seed, kShapeStream), i)));
+      for (int64_t i = lo; i < lo + n; ++i) gens.push_back(make_generator(derive_seed(job.seed, streams::kShapeNoise, i)));
       Denoiser net = [&](const torch::Tensor& x, int64_t t) {
         return sp.net->forward(x, torch::full({x.size(0)}, t, torch::kLong).to(device));
       };
@@ -102,7 +102,7 @@ SampleReport sample(const SampleJob& job) {
     torch::NoGradGuard no_grad;
     const torch::Tensor cond = cst.apply(shape_features.narrow(0, lo, n).narrow(1, 0, mp.config.condition_dim()).to(device));
     std::vector<torch::Generator> gens;
-    for (int64_t i = lo; i < lo + n; ++i) gens.push_back(make_generator(derive_seed(derive_seed(job.seed, kMotionStream), i)));
+    for (int64_t i = lo; i < lo + n; ++i) gens.push_back(make_generator(derive_seed(job.seed, streams::kMotionNoise, i)));
     WindowDenoiser net = [&](const torch::Tensor& x, int64_t t, int64_t clean) {
       torch::Tensor tt = torch::full({x.size(0)}, t, torch::kLong);
       if (clean > 0) {
@@ -118,24 +118,20 @@ SampleReport sample(const SampleJob& job) {
   torch::Tensor motion_features = torch::cat(parts, 0).contiguous();  // (N, T, Dm)
   shape_features = shape_features.contiguous();
 
-  h5::Provenance prov;
-  prov.format = "dnf.generated";
-  prov.producer = cli::program_name() + " (dnf4d 0.1.0)";
-  prov.command = job.command;
-  prov.config = job.config;
-  prov.seed = job.seed;
-  h5::Writer w(job.output, prov, job.force);
-  w.write("shape_features", shape_features.data_ptr<float>(), {N, shape_features.size(1)});
-  w.write("motion_features", motion_features.data_ptr<float>(), {N, job.frames, Dm});
-  w.write_strings("names", names);
-  w.set_attr("", "shape_token_layout", layout_text(shape_layout));
-  w.set_attr("", "motion_token_layout", layout_text(mp.config.layout));
-  w.set_attr("", "frames", job.frames);
-  w.set_attr("", "steps", int64_t(steps.size()));
-  w.set_attr("", "context", job.context);
-  w.set_attr("", "context_mode", std::string(context_mode_name(mode)));
-  w.set_attr("", "window", W);
-  w.set_attr("", "shapes_given", !job.shapes.empty());
+  formats::GeneratedFile g;
+  g.shape_features = nn::to_array(shape_features);
+  g.motion_features = nn::to_array(motion_features);
+  g.names = names;
+  g.shape_layout = shape_layout;
+  g.motion_layout = mp.config.layout;
+  g.frames = job.frames;
+  g.steps = int64_t(steps.size());
+  g.context = job.context;
+  g.context_mode = context_mode_name(mode);
+  g.window = W;
+  g.shapes_given = !job.shapes.empty();
+  h5::Writer w(job.output, cli::provenance(job.config, job.seed, job.command), job.force);
+  formats::write_generated_file(w, g);
   w.commit();
   SampleReport rep;
   rep.count = N;

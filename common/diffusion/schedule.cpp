@@ -69,11 +69,4 @@ torch::Tensor x0_loss(const torch::Tensor& predicted_x0, const torch::Tensor& x0
 
 torch::Generator make_generator(uint64_t seed) { return at::detail::createCPUGenerator(seed); }
 
-uint64_t derive_seed(uint64_t seed, uint64_t stream) {
-  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 }  // namespace dnf::diffusion

@@ -1,4 +1,4 @@
-// Gaussian diffusion (SPEC 5): the linear beta schedule, forward noising q(x_t | x_0), the
+// Gaussian diffusion (supplement sec. 1.2-1.3): the linear beta schedule, forward noising q(x_t | x_0), the
 // x0-prediction loss, and the strided step subsets DDIM walks.
 #pragma once
 #include <cstdint>
@@ -31,9 +31,7 @@ struct Schedule {
 // MSE between the predicted and the true x0 (mean over every element).
 torch::Tensor x0_loss(const torch::Tensor& predicted_x0, const torch::Tensor& x0);
 
-// A torch CPU generator seeded deterministically.
+// A torch CPU generator for tensor noise, seeded from our own family (common/io/random.hpp).
 torch::Generator make_generator(uint64_t seed);
-// Mixes a seed with a stream index (SplitMix64) so per-item seeds are independent.
-uint64_t derive_seed(uint64_t seed, uint64_t stream);
 
 }  // namespace dnf::diffusion

@@ -1,4 +1,4 @@
-// Training the shape and motion diffusion transformers (SPEC 5).
+// Training the shape and motion diffusion transformers (supplement sec. 1.2-1.3).
 #include "common/diffusion/train.hpp"
 
 #include <cmath>
@@ -13,52 +13,79 @@
 #include "common/io/error.hpp"
 #include "common/nn/checkpoint.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/step.hpp"
 
 namespace dnf::diffusion {
 
+cli::KeyTable diffusion_keys(bool motion) {
+  cli::KeyTable k = {
+      cli::integer_key("width", 1, cli::kMaxWidth, "Transformer width (a multiple of heads)"),
+      cli::integer_key("blocks", 0, 1024, "Transformer blocks"),
+      cli::integer_key("heads", 1, 1024, "Attention heads"),
+      cli::integer_key("timesteps", 1, 100000, "Diffusion steps T"),
+      cli::real_key("beta_start", 1e-8, 0.999, "First beta of the linear schedule"),
+      cli::real_key("beta_end", 1e-8, 0.999, "Last beta of the linear schedule (>= beta-start)"),
+      cli::integer_key("epochs", 0, cli::kMaxEpochs, "Training epochs"),
+      cli::integer_key("batch", 1, 1e6, motion ? "Windows per optimiser step" : "Examples per optimiser step"),
+      cli::real_key("lr", 1e-12, 10, "AdamW learning rate"),
+      cli::real_key("weight_decay", 0, 10, "AdamW weight decay"),
+      cli::real_key("lr_decay", 1e-6, 1, "Learning-rate factor applied every lr-decay-every epochs"),
+      cli::integer_key("lr_decay_every", 1, cli::kMaxEpochs, "Epochs between learning-rate decays"),
+      cli::bool_key("standardize", "Standardise every feature dimension (statistics stored in the prior)")};
+  if (motion) {
+    k.push_back(cli::integer_key("window", 1, 1024, "Frames per training window W"));
+    k.push_back(cli::text_key("condition", {"tokens", "latent"},
+                              "Shape condition: tokens (cross-attend to the shape feature's tokens) or latent (the shape "
+                              "code, as the reference)"));
+    k.push_back(cli::bool_key("reverse", "Also train on every window in reversed frame order"));
+    k.push_back(cli::integer_key("jitter_max_step", 0, 100000,
+                                 "Condition jitter: noise the shape condition to a step drawn from [0, J] (0 = off)"));
+    k.push_back(cli::real_key("context_training", 0, 1,
+                              "Fraction of windows trained with their first 1..W-1 frames clean, so sample can continue a "
+                              "clean context (0 = the reference)"));
+  }
+  return k;
+}
+
+cli::KeyTable sample_keys() {
+  return {cli::integer_key("steps", 1, 100000, "DDIM steps (a strided subset of the prior's diffusion steps)"),
+          cli::integer_key("context", 0, 1023, "Out-painting context frames c (each pass adds window - c frames)"),
+          cli::frames_key(1, "Frames per generated sequence T")};
+}
+
 TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, const std::string& where) {
   TrainSettings s;
-  auto get = [&](const char* key, auto& v) {
-    if (!j.contains(key)) throw InputError(std::string("preset has no value for '") + key + "'", where);
-    try {
-      v = j.at(key).get<std::decay_t<decltype(v)>>();
-    } catch (const std::exception&) {
-      throw InputError(std::string("preset value '") + key + "' has the wrong type", where);
+  try {
+    s.width = j.at("width");
+    s.blocks = j.at("blocks");
+    s.heads = j.at("heads");
+    s.timesteps = j.at("timesteps");
+    s.beta_start = j.at("beta_start");
+    s.beta_end = j.at("beta_end");
+    s.epochs = j.at("epochs");
+    s.batch = j.at("batch");
+    s.lr = j.at("lr");
+    s.weight_decay = j.at("weight_decay");
+    s.lr_decay = j.at("lr_decay");
+    s.lr_decay_every = j.at("lr_decay_every");
+    s.standardize = j.at("standardize");
+    if (motion) {
+      s.window = j.at("window");
+      s.condition = j.at("condition");
+      s.reverse = j.at("reverse");
+      s.jitter_max_step = j.at("jitter_max_step");
+      s.context_training = j.at("context_training");
     }
-  };
-  get("width", s.width);
-  get("blocks", s.blocks);
-  get("heads", s.heads);
-  get("timesteps", s.timesteps);
-  get("beta_start", s.beta_start);
-  get("beta_end", s.beta_end);
-  get("epochs", s.epochs);
-  get("batch", s.batch);
-  get("lr", s.lr);
-  get("weight_decay", s.weight_decay);
-  get("lr_decay", s.lr_decay);
-  get("lr_decay_every", s.lr_decay_every);
-  get("standardize", s.standardize);
-  if (motion) {
-    get("window", s.window);
-    get("condition", s.condition);
-    get("reverse", s.reverse);
-    get("jitter_max_step", s.jitter_max_step);
-    get("context_training", s.context_training);
-    if (!(s.context_training >= 0 && s.context_training <= 1)) throw UsageError("--context-training must be in [0, 1]");
-    if (s.context_training > 0 && s.window < 2) throw UsageError("--context-training needs a window of at least 2 frames");
-    if (s.window < 1) throw UsageError("--window must be >= 1");
-    if (s.condition != "tokens" && s.condition != "latent")
-      throw UsageError("--condition must be 'tokens' or 'latent', not '" + s.condition + "'");
-    if (s.jitter_max_step < 0 || s.jitter_max_step > s.timesteps)
-      throw UsageError("--jitter-max-step must be in [0, timesteps]");
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("preset section is incomplete or mistyped: ") + e.what(), where);
   }
-  if (s.width < 1 || s.heads < 1 || s.width % s.heads != 0) throw UsageError("--width must be a positive multiple of --heads");
-  if (s.blocks < 0 || s.epochs < 0 || s.batch < 1 || s.lr_decay_every < 1 || s.timesteps < 1)
-    throw UsageError("blocks, epochs >= 0; batch, lr-decay-every, timesteps >= 1");
-  if (!(s.beta_start > 0 && s.beta_start <= s.beta_end && s.beta_end < 1))
-    throw UsageError("betas must satisfy 0 < beta-start <= beta-end < 1");
-  if (!(s.lr > 0) || s.weight_decay < 0 || !(s.lr_decay > 0)) throw UsageError("lr > 0, weight-decay >= 0, lr-decay > 0");
+  // Checks across keys (each key's own range is checked by the preset options).
+  if (s.width % s.heads != 0) throw UsageError("--width " + std::to_string(s.width) + " must be a multiple of --heads " + std::to_string(s.heads));
+  if (s.beta_start > s.beta_end) throw UsageError("--beta-start must not exceed --beta-end");
+  if (motion) {
+    if (s.context_training > 0 && s.window < 2) throw UsageError("--context-training needs a window of at least 2 frames");
+    if (s.jitter_max_step > s.timesteps) throw UsageError("--jitter-max-step must be in [0, timesteps]");
+  }
   return s;
 }
 
@@ -76,30 +103,27 @@ DiffusionConfig diffusion_config(const TrainSettings& s) {
   return d;
 }
 
-std::vector<int64_t> permutation(int64_t n, std::mt19937_64& rng) {
-  std::vector<int64_t> p(n);
-  std::iota(p.begin(), p.end(), 0);
-  std::shuffle(p.begin(), p.end(), rng);
-  return p;
-}
 
-h5::Provenance provenance(const TrainJob& job, const std::string& format) {
-  h5::Provenance prov;
-  prov.format = format;
-  prov.producer = cli::program_name() + " (dnf4d 0.1.0)";
-  prov.command = job.command;
-  prov.config = job.config;
-  prov.seed = job.seed;
-  return prov;
-}
+h5::Provenance provenance(const TrainJob& job) { return cli::provenance(job.config, job.seed, job.command); }
 
-// The shared loop: `examples` training items; `loss_of(batch indices, generator)` returns the
-// step's loss. All randomness of a step comes from a generator seeded from the loop's rng, so a
-// resumed run continues bit-identically.
-// After training, `write_output(loss curve)` writes the output; then the checkpoint is removed.
-template <class LossFn, class WriteFn>
+// One step's batch, drawn on every rank from the same generator: the clean and noised features,
+// the steps, the condition and optional per-frame loss weights.
+struct DiffusionBatch {
+  torch::Tensor x0, xt, t, cond;  // (B, ...); t: (B) or per frame (B, W); cond undefined for shape
+  torch::Tensor weight;           // (B, W, 1) 0/1 loss mask, or undefined (every element counts)
+  double denominator = 1;         // elements the batch's mean is over
+};
+
+// The shared loop: `examples` training items; `draw(batch indices, generator)` makes a step's
+// batch and `predict(batch, lo, n)` the model's x0 for its rows [lo, lo + n). All randomness of
+// a step comes from a generator seeded from the loop's rng, so a resumed run continues
+// bit-identically; the batch is split into micro-batches (--memory, --chunk) and over ranks.
+// After training, `write_output(loss curve)` writes the output (rank 0); then the checkpoint is
+// removed.
+template <class DrawFn, class PredictFn, class WriteFn>
 TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t examples, const nlohmann::json& fingerprint,
-                         LossFn loss_of, WriteFn write_output) {
+                         double bytes_per_example, DrawFn draw, PredictFn predict, WriteFn write_output,
+                         torch::Device device) {
   const TrainSettings& s = job.settings;
   // Weight decay on the linear weights only; biases, LayerNorms and the learned embeddings are
   // not decayed (as the reference's configure_optimizers).
@@ -116,11 +140,15 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
   ckpt.add("net", net);
   ckpt.add("optimizer", opt);
+  nn::StepRunner runner(job.scale, device, "examples");
   nn::TrainingLoop loop(ckpt, job.checkpoint, fingerprint, job.seed);
+  loop.set_writer(runner.is_root());
   loop.start();
   nn::TrainingState& st = loop.state();
   const int64_t B = s.batch;
   const int64_t steps_per_epoch = (examples + B - 1) / B;
+  const std::vector<torch::Tensor> params = net.parameters();
+  const double fixed_bytes = 16.0 * double(parameter_count(net));
   cli::Progress progress(cli::program_name(), s.epochs);
   const double t0 = cli::now_seconds();
   const int64_t step0 = st.step;
@@ -128,20 +156,27 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
   for (; st.epoch < s.epochs; loop.end_epoch()) {
     const int64_t epoch = st.epoch;
     for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(s.lr_at(epoch));
-    std::mt19937_64 erng = nn::epoch_rng(job.seed, epoch);
+    Rng erng = nn::epoch_rng(job.seed, epoch);
     const std::vector<int64_t> order = permutation(examples, erng);
     for (int64_t b = st.epoch_step; b < steps_per_epoch; ++b) {
       // A full batch every step; with fewer examples than the batch, examples repeat (with
       // their own t and noise).
       std::vector<int64_t> idx(B);
       for (int64_t k = 0; k < B; ++k) idx[k] = order[(b * B + k) % examples];
-      torch::Generator gen = make_generator(st.rng());
-      torch::Tensor loss = loss_of(idx, gen);
+      torch::Generator gen = make_generator(st.rng.next());
+      const DiffusionBatch batch = draw(idx, gen);
+      const auto& chunks = runner.plan(B, 1, 1, bytes_per_example, fixed_bytes);
       opt.zero_grad();
-      loss.backward();
+      const double local = runner.backward(chunks, [&](const nn::Chunk& c) {
+        const int64_t lo = c.item_lo, n = c.items();
+        torch::Tensor err = (predict(batch, lo, n) - batch.x0.narrow(0, lo, n)).pow(2);
+        if (batch.weight.defined()) err = err * batch.weight.narrow(0, lo, n);
+        return err.sum() / batch.denominator;
+      });
+      const auto step = runner.reduce(local, params);
       opt.step();
       if (job.on_step) job.on_step(st.step + 1);
-      loop.end_step(loss.item<double>());
+      loop.end_step(step.loss, step.interrupted);
     }
     char status[96];
     std::snprintf(status, sizeof status, "loss %.5f", st.epoch_step > 0 ? st.epoch_loss_sum / st.epoch_step : 0.0);
@@ -157,8 +192,9 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
   rep.final_loss = st.loss_history.empty() ? 0.0 : st.loss_history.back();
   rep.steps_per_second = rep.seconds > 0 ? double(st.step - step0) / rep.seconds : 0.0;
   net.eval();
-  write_output(std::vector<float>(st.loss_history.begin(), st.loss_history.end()));
+  if (runner.is_root()) write_output(std::vector<float>(st.loss_history.begin(), st.loss_history.end()));
   loop.finish();
+  if (runner.is_root()) cli::info(runner.peak_memory());
   return rep;
 }
 
@@ -192,23 +228,30 @@ TrainReport train_shape_prior(const TrainJob& job) {
   const Schedule sch = prior.diffusion.schedule();
   const torch::Tensor x_all = prior.stats.apply(data.features).to(device);  // (I, D)
 
-  const nlohmann::json fingerprint = {{"format", "dnf.shape-prior"}, {"model", prior.config.to_json()},
+  const nlohmann::json fingerprint = {{"kind", "shape-prior"}, {"model", prior.config.to_json()},
                                       {"diffusion", prior.diffusion.to_json()}, {"names", data.names},
                                       {"seed", job.seed}, {"batch", s.batch}, {"standardize", s.standardize}};
-  auto loss_of = [&](const std::vector<int64_t>& idx, torch::Generator& gen) {
-    auto x0 = x_all.index_select(0, torch::tensor(idx, torch::kLong).to(device));
-    auto [t, noise] = draw_t_noise(sch, x0, gen);
-    auto xt = sch.q_sample(x0, t, noise.to(device));
-    return x0_loss(prior.net->forward(xt, t.to(device)), x0);
+  auto draw = [&](const std::vector<int64_t>& idx, torch::Generator& gen) {
+    DiffusionBatch b;
+    b.x0 = x_all.index_select(0, torch::tensor(idx, torch::kLong).to(device));
+    auto [t, noise] = draw_t_noise(sch, b.x0, gen);
+    b.t = t.to(device);
+    b.xt = sch.q_sample(b.x0, t, noise.to(device));
+    b.denominator = double(b.x0.numel());
+    return b;
+  };
+  auto predict = [&](const DiffusionBatch& b, int64_t lo, int64_t n) {
+    return prior.net->forward(b.xt.narrow(0, lo, n), b.t.narrow(0, lo, n));
   };
   auto write = [&](std::vector<float> loss) {
     prior.loss = std::move(loss);
     prior.net->to(torch::kCPU);
-    h5::Writer w(job.output, provenance(job, "dnf.shape-prior"), job.force);
+    h5::Writer w(job.output, provenance(job), job.force);
     write_prior(w, prior);
     w.commit();
   };
-  TrainReport rep = run_training(job, *prior.net, I, fingerprint, loss_of, write);
+  TrainReport rep = run_training(job, *prior.net, I, fingerprint, bytes_per_example(prior.config), draw, predict, write,
+                                 device);
   return rep;
 }
 
@@ -257,12 +300,12 @@ TrainReport train_motion_prior(const TrainJob& job) {
       if (s.reverse) windows.push_back({i, st, true});
     }
 
-  const nlohmann::json fingerprint = {{"format", "dnf.motion-prior"}, {"model", prior.config.to_json()},
+  const nlohmann::json fingerprint = {{"kind", "motion-prior"}, {"model", prior.config.to_json()},
                                       {"diffusion", prior.diffusion.to_json()}, {"names", motion.names},
                                       {"seed", job.seed}, {"batch", s.batch}, {"standardize", s.standardize},
                                       {"reverse", s.reverse}, {"jitter_max_step", s.jitter_max_step},
                                       {"context_training", s.context_training}};
-  auto loss_of = [&](const std::vector<int64_t>& idx, torch::Generator& gen) {
+  auto draw = [&](const std::vector<int64_t>& idx, torch::Generator& gen) {
     std::vector<torch::Tensor> xs, cs;
     for (int64_t k : idx) {
       const Window& w = windows[k];
@@ -270,36 +313,44 @@ TrainReport train_motion_prior(const TrainJob& job) {
       xs.push_back(w.reversed ? x.flip({0}) : x);
       cs.push_back(c_all[w.seq]);
     }
-    auto x0 = torch::stack(xs), c = torch::stack(cs);
-    auto [t, noise] = draw_t_noise(sch, x0, gen);
+    DiffusionBatch b;
+    b.x0 = torch::stack(xs);
+    b.cond = torch::stack(cs);
+    auto [t, noise] = draw_t_noise(sch, b.x0, gen);
     if (s.jitter_max_step > 0) {
       // Condition jitter (supplement 2.2): j uniform in [0, J]; j = 0 keeps the condition clean,
       // j >= 1 noises it to diffusion step j - 1.
-      auto j = torch::randint(0, s.jitter_max_step + 1, {c.size(0)}, gen, torch::kLong) - 1;
-      c = sch.q_sample(c, j, torch::randn(c.sizes(), gen, torch::kFloat).to(device));
+      auto j = torch::randint(0, s.jitter_max_step + 1, {b.cond.size(0)}, gen, torch::kLong) - 1;
+      b.cond = sch.q_sample(b.cond, j, torch::randn(b.cond.sizes(), gen, torch::kFloat).to(device));
     }
-    auto xt = sch.q_sample(x0, t, noise.to(device));
-    if (s.context_training == 0) return x0_loss(prior.net->forward(xt, t.to(device), c), x0);
+    b.xt = sch.q_sample(b.x0, t, noise.to(device));
+    b.t = t.to(device);
+    b.denominator = double(b.x0.numel());
+    if (s.context_training == 0) return b;
     // Clean-context windows: the first c frames clean and at step 0, the loss over the others.
-    const int64_t B = x0.size(0);
+    const int64_t B = b.x0.size(0);
     auto chosen = torch::rand({B}, gen) < s.context_training;
     auto frames = torch::randint(1, W, {B}, gen, torch::kLong);
     auto clean = (torch::arange(W, torch::kLong).view({1, W}) < (frames * chosen).view({B, 1}));  // (B, W)
-    auto tf = torch::where(clean, torch::zeros({1}, torch::kLong), t.view({B, 1}).expand({B, W}));
+    b.t = torch::where(clean, torch::zeros({1}, torch::kLong), t.view({B, 1}).expand({B, W})).to(device);
     clean = clean.to(device);
-    xt = torch::where(clean.unsqueeze(2), x0, xt);
-    auto err = (prior.net->forward(xt, tf.to(device), c) - x0).pow(2);
-    auto noisy = (~clean).to(err.scalar_type()).unsqueeze(2);  // (B, W, 1)
-    return (err * noisy).sum() / (noisy.sum() * x0.size(2));
+    b.xt = torch::where(clean.unsqueeze(2), b.x0, b.xt);
+    b.weight = (~clean).to(torch::kFloat).unsqueeze(2);  // (B, W, 1)
+    b.denominator = b.weight.sum().item<double>() * double(b.x0.size(2));
+    return b;
+  };
+  auto predict = [&](const DiffusionBatch& b, int64_t lo, int64_t n) {
+    return prior.net->forward(b.xt.narrow(0, lo, n), b.t.narrow(0, lo, n), b.cond.narrow(0, lo, n));
   };
   auto write = [&](std::vector<float> loss) {
     prior.loss = std::move(loss);
     prior.net->to(torch::kCPU);
-    h5::Writer w(job.output, provenance(job, "dnf.motion-prior"), job.force);
+    h5::Writer w(job.output, provenance(job), job.force);
     write_prior(w, prior);
     w.commit();
   };
-  TrainReport rep = run_training(job, *prior.net, int64_t(windows.size()), fingerprint, loss_of, write);
+  TrainReport rep = run_training(job, *prior.net, int64_t(windows.size()), fingerprint, bytes_per_example(prior.config),
+                                 draw, predict, write, device);
   return rep;
 }
 

@@ -1,5 +1,5 @@
 // train-shape, train-motion and sample as library calls (torch-free header for the stage
-// mains and the tests): SPEC 5 (training the diffusion transformers) and SPEC 6 (sampling).
+// mains and the tests): training the diffusion transformers and sampling (supplement sec. 1.2-1.3).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -8,11 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli/settings.hpp"
 #include "common/nn/options.hpp"
 
 namespace dnf::diffusion {
 
-// A `shape_diffusion` or `motion_diffusion` preset section.
+// The keys of the `shape_diffusion` (motion false) or `motion_diffusion` section, and of `sample`.
+cli::KeyTable diffusion_keys(bool motion);
+cli::KeyTable sample_keys();
+
+// A `shape_diffusion` or `motion_diffusion` preset section, checked against diffusion_keys().
 struct TrainSettings {
   int64_t width = 128, blocks = 4, heads = 4, timesteps = 500;
   double beta_start = 1e-4, beta_end = 0.02;
@@ -45,6 +50,7 @@ struct TrainJob {
   nlohmann::json config;    // stored as `config`
   std::string command;
   nn::CheckpointOptions checkpoint;
+  nn::ScaleOptions scale;   // micro-batches and ranks
   std::function<void(int64_t step)> on_step;  // after every optimiser step (tests)
 };
 
@@ -59,7 +65,7 @@ TrainReport train_motion_prior(const TrainJob& job);
 struct SampleJob {
   std::string shape_prior, motion_prior, output;
   int64_t count = 4, frames = 16, steps = 50, context = 2, batch = 64;
-  // How out-painting fills the context slots: "renoise" (SPEC 6), "clean" (needs a prior trained
+  // How out-painting fills the context slots: "renoise" (supplement sec. 1.3), "clean" (needs a prior trained
   // with --context-training > 0) or "auto" (clean when the prior was trained for it).
   std::string context_mode = "auto";
   std::string shapes;              // a dnf.shape-dict whose features to animate instead of sampling

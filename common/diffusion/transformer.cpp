@@ -164,10 +164,5 @@ torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const tor
   return heads(x.narrow(2, 0, int64_t(config.layout.size())));
 }
 
-int64_t parameter_count(const torch::nn::Module& m) {
-  int64_t n = 0;
-  for (const auto& p : m.parameters()) n += p.numel();
-  return n;
-}
 
 }  // namespace dnf::diffusion

@@ -1,10 +1,11 @@
-// The two diffusion transformers of SPEC 5: the shape model (one token per feature piece +
+// The two diffusion transformers of supplement sec. 1.2-1.3: the shape model (one token per feature piece +
 // a timestep token) and the motion model (a window of frames; spatial, cross and temporal
 // attention per block). Both predict x0 from (x_t, t[, condition]).
 #pragma once
 #include <torch/torch.h>
 
 #include "common/diffusion/model_config.hpp"
+#include "common/nn/tensor_io.hpp"
 
 namespace dnf::diffusion {
 
@@ -97,6 +98,6 @@ struct MotionTransformerImpl : torch::nn::Module {
 };
 TORCH_MODULE(MotionTransformer);
 
-int64_t parameter_count(const torch::nn::Module& m);
+using nn::parameter_count;
 
 }  // namespace dnf::diffusion

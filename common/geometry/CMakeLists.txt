@@ -1,1 +1,1 @@
-dnf_library(geometry DEPS dnf_io dnf_cli Eigen3::Eigen CGAL::CGAL OpenVDB::openvdb TBB::tbb)
+dnf_library(geometry VDB DEPS dnf_cli dnf_formats dnf_io OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json PRIVATE_DEPS CGAL::CGAL)

@@ -5,6 +5,7 @@
 
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/SignedFloodFill.h>
+#include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include "common/io/error.hpp"
@@ -59,6 +60,35 @@ openvdb::FloatGrid::Ptr bake_level_set(const float* positions, int64_t num_verti
   grid->setGridClass(openvdb::GRID_LEVEL_SET);
   grid->setName("sdf");
   return grid;
+}
+
+Mesh mesh_level_set(const openvdb::FloatGrid& grid, double iso, const std::string& where) {
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, 0.0, true);
+  Mesh m;
+  m.vertices.reserve(points.size());
+  for (const auto& p : points) m.vertices.push_back({p.x(), p.y(), p.z()});
+  m.faces.reserve(triangles.size() + 2 * quads.size());
+  const auto len2 = [&](uint32_t a, uint32_t b) { return (points[a] - points[b]).lengthSqr(); };
+  // volumeToMesh winds faces clockwise seen from outside for a negative-inside level set, so each
+  // face is reversed: (a, c, b).
+  const auto add = [&](uint32_t a, uint32_t b, uint32_t c) {
+    m.faces.push_back({static_cast<int32_t>(a), static_cast<int32_t>(c), static_cast<int32_t>(b)});
+  };
+  for (const auto& t : triangles) add(t[0], t[1], t[2]);
+  for (const auto& q : quads) {
+    if (len2(q[0], q[2]) <= len2(q[1], q[3])) {
+      add(q[0], q[1], q[2]);
+      add(q[0], q[2], q[3]);
+    } else {
+      add(q[0], q[1], q[3]);
+      add(q[1], q[2], q[3]);
+    }
+  }
+  if (m.faces.empty()) throw InputError("no surface: the level set has no zero crossing to mesh", where);
+  return m;
 }
 
 }  // namespace dnf::geometry

@@ -1,6 +1,7 @@
 // OpenVDB narrow-band level set of a triangle mesh over [-1, 1]^3, signed by winding numbers.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <openvdb/openvdb.h>
@@ -23,5 +24,11 @@ openvdb::FloatGrid::Ptr bake_level_set(const float* positions, int64_t num_verti
                                        double band);
 
 openvdb::math::Transform::Ptr unit_box_transform(int resolution);
+
+// The one level-set-to-mesh conversion of dnf4d (extract, render, synth-animals):
+// openvdb::tools::volumeToMesh at `iso`, quads split along their shorter diagonal, faces wound
+// counter-clockwise seen from outside (normals point to positive values, outward for a
+// negative-inside level set). Throws InputError "no surface" naming `where` when it is empty.
+Mesh mesh_level_set(const openvdb::FloatGrid& grid, double iso = 0.0, const std::string& where = "");
 
 }  // namespace dnf::geometry

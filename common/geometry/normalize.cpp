@@ -11,18 +11,6 @@
 
 namespace dnf::geometry {
 
-Vec3f Normalization::apply(const Vec3f& p) const {
-  return {static_cast<float>((p[0] - translation[0]) * scale), static_cast<float>((p[1] - translation[1]) * scale),
-          static_cast<float>((p[2] - translation[2]) * scale)};
-}
-
-Vec3f Normalization::invert(const Vec3f& q) const {
-  return {static_cast<float>(q[0] / scale + translation[0]), static_cast<float>(q[1] / scale + translation[1]),
-          static_cast<float>(q[2] / scale + translation[2])};
-}
-
-nlohmann::json Normalization::to_json() const { return {{"translation", translation}, {"scale", scale}}; }
-
 Normalization compute_normalization(const MeshSequence& seq, const std::string& where, double extent) {
   if (seq.num_frames <= 0 || seq.num_vertices <= 0) throw InputError("sequence has no vertices", where);
   const float* p = seq.frame(0);
@@ -54,28 +42,6 @@ Normalization compute_normalization(const MeshSequence& seq, const std::string& 
 void apply_normalization(MeshSequence& seq, const Normalization& n) {
   for (size_t i = 0; i < seq.positions.size(); ++i)
     seq.positions[i] = static_cast<float>((seq.positions[i] - n.translation[i % 3]) * n.scale);
-}
-
-void write_normalization(h5::Writer& w, const Normalization& n) {
-  w.set_attr("normalization_translation", n.translation);
-  w.set_attr("normalization_scale", n.scale);
-}
-
-Normalization read_normalization(const h5::Reader& r) {
-  Normalization n;
-  try {
-    const auto t = r.attr("", "normalization_translation");
-    if (!t.is_array() || t.size() != 3) throw std::runtime_error("bad");
-    for (int k = 0; k < 3; ++k) n.translation[k] = t[k].get<double>();
-    n.scale = r.attr("", "normalization_scale").get<double>();
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception&) {
-    throw InputError("attributes normalization_translation (3 numbers) and normalization_scale are required",
-                     r.path());
-  }
-  if (!(n.scale > 0) || !std::isfinite(n.scale)) throw InputError("normalization_scale must be positive", r.path());
-  return n;
 }
 
 std::vector<int64_t> select_frame_indices(int64_t available, const FrameSelection& sel, const std::string& where) {

@@ -1,4 +1,4 @@
-// Normalisation and frame selection shared by mesh-sample and sdf-bake (SPEC.md section 1).
+// Normalisation and frame selection shared by mesh-sample and sdf-bake (docs/formats.md, training samples).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -7,21 +7,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/io/h5.hpp"
+#include "common/formats/normalization.hpp"
 #include "common/io/mesh.hpp"
 
 namespace dnf::geometry {
 
-// normalised = (input - translation) * scale. From frame 0: subtract the vertex mean, centre the
-// bounding box, scale the longest side to `extent` (1.8, so frame 0 fits in [-0.9, 0.9]^3).
-struct Normalization {
-  std::array<double, 3> translation{0.0, 0.0, 0.0};
-  double scale = 1.0;
-
-  Vec3f apply(const Vec3f& p) const;
-  Vec3f invert(const Vec3f& q) const;  // back to the input's space
-  nlohmann::json to_json() const;      // {"translation": [...], "scale": s}
-};
+// normalised = (input - translation) * scale (formats/normalization.hpp). From frame 0: subtract
+// the vertex mean, centre the bounding box, scale the longest side to `extent` (1.8, so frame 0
+// fits in [-0.9, 0.9]^3).
+using formats::Normalization;
 
 inline constexpr double kNormalizedExtent = 1.8;
 
@@ -30,10 +24,6 @@ Normalization compute_normalization(const MeshSequence& seq, const std::string& 
                                     double extent = kNormalizedExtent);
 // Applies `n` to every frame in place; vertex and face order unchanged.
 void apply_normalization(MeshSequence& seq, const Normalization& n);
-
-// Root attributes normalization_translation (3 doubles) and normalization_scale (double).
-void write_normalization(h5::Writer& w, const Normalization& n);
-Normalization read_normalization(const h5::Reader& r);  // InputError when absent or invalid
 
 // Frames 0, stride, 2*stride, ... (`count` of them; 0 = as many as the sequence has).
 // A sequence too short is an InputError that says how many frames it has, unless `pad`:

@@ -1,12 +1,13 @@
 // Area-weighted surface sampling stored as (triangle id, barycentrics, normal offset), and the
-// evaluation of such samples on any frame of a fixed-topology sequence (SPEC.md section 1).
+// evaluation of such samples on any frame of a fixed-topology sequence (docs/formats.md, training samples).
 #pragma once
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "common/geometry/random.hpp"
+#include "common/formats/samples.hpp"
+#include "common/io/random.hpp"
 #include "common/io/mesh.hpp"
 
 namespace dnf::geometry {
@@ -24,12 +25,7 @@ struct SurfaceSampling {
   double sigma = 0.002;  // Gaussian: standard deviation; uniform: half-width of [-sigma, sigma]
 };
 
-struct SurfaceSamples {
-  std::vector<int32_t> tri_ids;  // (N)
-  std::vector<float> bary;       // (N, 3), each row sums to 1
-  std::vector<float> offsets;    // (N) signed distance along the unit triangle normal
-  int64_t size() const { return static_cast<int64_t>(tri_ids.size()); }
-};
+using formats::SurfaceSamples;  // (triangle, barycentrics, offset) per sample
 
 // Picks triangles with probability proportional to area and points uniformly inside them.
 // `positions`: (V, 3). Zero-area triangles are never picked.

@@ -7,7 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "common/geometry/random.hpp"
+#include "common/io/random.hpp"
 #include "common/geometry/sampling.hpp"
 #include "common/io/error.hpp"
 
@@ -75,44 +75,5 @@ SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::v
   });
   return s;
 }
-
-void write_sdf_samples(h5::Writer& w, const SdfSamples& s, const std::string& name, const Normalization& n,
-                       int resolution, const SdfSampling& opts) {
-  w.write("points", s.points.data(), {s.size(), 3});
-  w.write("sdf", s.sdf.data(), {s.size()});
-  w.write("kind", s.kind.data(), {s.size()});
-  w.set_attr("name", name);
-  write_normalization(w, n);
-  w.set_attr("resolution", resolution);
-  w.set_attr("near_dist", opts.near_dist);
-  w.set_attr("uniform_count", opts.uniform);
-  w.set_attr("near_count", opts.near);
-}
-
-SdfSamplesFile read_sdf_samples(const h5::Reader& r) {
-  r.expect_format(kSdfSamplesFormat, kSdfSamplesMajor);
-  SdfSamplesFile f;
-  auto points = r.read_f32("points", {-1, 3});
-  const int64_t n = points.dim(0);
-  auto sdf = r.read_f32("sdf", {n});
-  auto kind = r.read_u8("kind", {n});
-  for (int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(points.data[3 * i]) || !std::isfinite(points.data[3 * i + 1]) ||
-        !std::isfinite(points.data[3 * i + 2]) || !std::isfinite(sdf.data[i]))
-      throw InputError("sample " + std::to_string(i) + " is not finite", r.path() + ":points/sdf");
-    if (kind.data[i] > kNearSample)
-      throw InputError("sample " + std::to_string(i) + " has unknown kind " + std::to_string(kind.data[i]),
-                       r.path() + ":kind");
-  }
-  f.samples.points = std::move(points.data);
-  f.samples.sdf = std::move(sdf.data);
-  f.samples.kind = std::move(kind.data);
-  f.name = r.attr_or("", "name", "").get<std::string>();
-  f.normalization = read_normalization(r);
-  f.resolution = r.attr_or("", "resolution", 0).get<int>();
-  return f;
-}
-
-SdfSamplesFile read_sdf_samples(const std::string& path) { return read_sdf_samples(h5::Reader(path)); }
 
 }  // namespace dnf::geometry

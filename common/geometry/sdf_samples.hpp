@@ -1,5 +1,5 @@
-// Signed-distance training samples of a shape (dnf.sdf-samples, SPEC.md section 1): points uniform
-// in [-1, 1]^3 and points near the surface, each with the signed distance at exactly that point.
+// Signed-distance training samples of a shape (written as dnf.sdf-samples by common/formats):
+// points uniform in [-1, 1]^3 and near the surface, each with the signed distance at that point.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -7,17 +7,15 @@
 #include <vector>
 
 #include "common/geometry/distance.hpp"
-#include "common/geometry/normalize.hpp"
+#include "common/formats/samples.hpp"
 #include "common/geometry/winding.hpp"
-#include "common/io/h5.hpp"
 #include "common/io/mesh.hpp"
 
 namespace dnf::geometry {
 
-inline constexpr const char* kSdfSamplesFormat = "dnf.sdf-samples";
-inline constexpr int kSdfSamplesMajor = 1;
-
-enum SampleKind : uint8_t { kUniformSample = 0, kNearSample = 1 };
+using formats::SdfSamples;
+using formats::kNearSample;
+using formats::kUniformSample;
 
 struct SdfSampling {
   int64_t uniform = 0;      // points uniform in [-1, 1]^3
@@ -25,12 +23,6 @@ struct SdfSampling {
   double near_dist = 0.02;  // near points = surface point + near_dist * (uniform in the unit ball)
 };
 
-struct SdfSamples {
-  std::vector<float> points;  // (N, 3), uniform ones first
-  std::vector<float> sdf;     // (N), negative inside
-  std::vector<uint8_t> kind;  // (N), SampleKind
-  int64_t size() const { return static_cast<int64_t>(sdf.size()); }
-};
 
 // Exact signed distance to a mesh: CGAL distance, sign from the fast winding number.
 class SignedDistance {
@@ -53,20 +45,5 @@ using ProgressFn = std::function<void(int64_t done, int64_t total)>;
 SdfSamples sample_sdf(const float* positions, int64_t num_vertices, const std::vector<Tri>& faces,
                       const SignedDistance& sd, const SdfSampling& opts, uint64_t seed, const std::string& where,
                       const ProgressFn& progress = {});
-
-// Root attributes `name`, `normalization_translation`, `normalization_scale`, `resolution`,
-// `near_dist`, `uniform_count`, `near_count` and the three datasets.
-void write_sdf_samples(h5::Writer& w, const SdfSamples& s, const std::string& name, const Normalization& n,
-                       int resolution, const SdfSampling& opts);
-
-// Reader for the stages that train on these samples: checks format, shapes, finite values, kinds.
-struct SdfSamplesFile {
-  std::string name;
-  Normalization normalization;
-  int resolution = 0;
-  SdfSamples samples;
-};
-SdfSamplesFile read_sdf_samples(const h5::Reader& r);
-SdfSamplesFile read_sdf_samples(const std::string& path);
 
 }  // namespace dnf::geometry

@@ -1,13 +1,15 @@
 // Atomic output files and whole-file reads (see atomic_file.hpp).
 #include "common/io/atomic_file.hpp"
 
-#include <unistd.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -46,17 +48,105 @@ AtomicFile::~AtomicFile() {
   if (!committed_ && !temp_.empty()) std::remove(temp_.c_str());
 }
 
+namespace {
+// write(2) until done; false with errno set on failure.
+bool write_fully(int fd, const char* p, size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += w;
+    n -= static_cast<size_t>(w);
+  }
+  return true;
+}
+}  // namespace
+
+void AtomicFile::commit_bytes(const std::vector<char>& bytes) {
+  if (committed_) return;
+  if (is_stdout()) {
+    bytes_ = bytes;
+    commit();
+    return;
+  }
+  const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Failure(std::string("cannot create output: ") + std::strerror(errno) + " (" + path_ + ")");
+  bool ok = write_fully(fd, bytes.data(), bytes.size()) && ::fsync(fd) == 0;
+  const int err = errno;
+  ok = (::close(fd) == 0) && ok;
+  if (!ok) {
+    std::remove(temp_.c_str());
+    throw Failure(std::string("cannot write: ") + std::strerror(err ? err : errno) + " (" + path_ + ")");
+  }
+  commit();
+}
+
 void AtomicFile::commit() {
   if (committed_) return;
   if (is_stdout()) {
     std::cout.write(bytes_.data(), static_cast<std::streamsize>(bytes_.size()));
     std::cout.flush();
-    if (!std::cout) throw Failure("cannot write to stdout");
+    if (!std::cout) throw Failure(std::string("cannot write to stdout: ") + std::strerror(errno));
   } else {
     if (std::rename(temp_.c_str(), path_.c_str()) != 0)
       throw Failure(std::string("cannot create output: ") + std::strerror(errno) + " (" + path_ + ")");
   }
   committed_ = true;
+}
+
+OutputFolder::OutputFolder(std::string path, bool force) : path_(std::move(path)), force_(force) {
+  namespace fs = std::filesystem;
+  if (path_.empty() || path_ == "-") throw UsageError("this program writes a folder: pass -o DIR");
+  while (path_.size() > 1 && path_.back() == '/') path_.pop_back();
+  std::error_code ec;
+  if (fs::exists(path_, ec)) {
+    if (!fs::is_directory(path_, ec)) throw Failure("output exists and is not a folder (" + path_ + ")");
+    if (!fs::is_empty(path_, ec) && !force_)
+      throw Failure("output folder exists, not overwriting (" + path_ + ")", "pass --force to replace it");
+  }
+  temp_ = make_temp_name(path_);
+  if (!fs::create_directories(temp_, ec) || ec)
+    throw Failure("cannot create output folder: " + ec.message() + " (" + path_ + ")");
+}
+
+OutputFolder::~OutputFolder() {
+  if (committed_ || temp_.empty()) return;
+  std::error_code ec;
+  std::filesystem::remove_all(temp_, ec);
+}
+
+std::string OutputFolder::file(const std::string& name) const {
+  const std::filesystem::path p = std::filesystem::path(temp_) / name;
+  std::error_code ec;
+  std::filesystem::create_directories(p.parent_path(), ec);
+  if (ec) throw Failure("cannot create folder: " + ec.message() + " (" + p.parent_path().string() + ")");
+  return p.string();
+}
+
+void OutputFolder::commit() {
+  namespace fs = std::filesystem;
+  if (committed_) return;
+  std::error_code ec;
+  std::string old;
+  if (fs::exists(path_, ec)) {
+    // Move the old folder aside first: rename cannot replace a non-empty folder.
+    old = make_temp_name(path_ + ".old");
+    fs::rename(path_, old, ec);
+    if (ec) throw Failure("cannot replace the output folder: " + ec.message() + " (" + path_ + ")");
+  }
+  fs::rename(temp_, path_, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, path_, ec);
+    throw Failure("cannot create the output folder: " + ec.message() + " (" + path_ + ")");
+  }
+  committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+RemoveUnlessKept::~RemoveUnlessKept() {
+  if (!kept_ && !path_.empty() && path_ != "-") std::remove(path_.c_str());
 }
 
 std::vector<char> read_all(const std::string& path) {
@@ -79,15 +169,7 @@ std::vector<char> read_all(const std::string& path) {
 
 void write_all(const std::string& path, const std::vector<char>& bytes, bool force) {
   AtomicFile out(path, force);
-  if (out.is_stdout()) {
-    out.set_stdout_bytes(bytes);
-  } else {
-    std::ofstream f(out.temp_path(), std::ios::binary);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    if (!f) throw Failure("cannot write (" + path + ")");
-  }
-  out.commit();
+  out.commit_bytes(bytes);
 }
 
 bool is_hdf5_bytes(const std::vector<char>& bytes) {

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
 
 namespace dnf::h5 {
@@ -38,6 +39,12 @@ class Handle {
   void reset() {
     if (id_ >= 0 && close_) close_(id_);
     id_ = -1;
+  }
+  // Closes now and reports the library's result (a failed close can mean lost data).
+  herr_t close() {
+    herr_t r = id_ >= 0 && close_ ? close_(id_) : 0;
+    id_ = -1;
+    return r;
   }
 
  private:
@@ -77,9 +84,12 @@ std::string describe_type(hid_t t) {
   return "an unsupported type";
 }
 
-Handle string_type() {
+// Strings are fixed-length (null-padded UTF-8): variable-length strings live in HDF5's global
+// heap, which has no checksum, and a damaged one can crash the library while reading.
+Handle fixed_string_type(size_t size) {
   Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_size(t.get(), std::max<size_t>(size, 1));
+  H5Tset_strpad(t.get(), H5T_STR_NULLPAD);
   H5Tset_cset(t.get(), H5T_CSET_UTF8);
   return t;
 }
@@ -134,48 +144,66 @@ struct Writer::Impl {
     return p;
   }
 
-  template <class T>
-  void write(const std::string& name, const T* data, const Shape& shape) {
+  // Every non-empty dataset is chunked along its first axis (about 1 MiB chunks) with a
+  // Fletcher-32 checksum, so readers detect damaged data; arrays above 64 KiB are also shuffled
+  // and deflate-compressed.
+  Handle data_props(const Shape& shape, size_t elem_size) {
+    Handle dcpl = untimed(H5P_DATASET_CREATE);
+    const int64_t n = shape_size(shape);
+    if (shape.empty() || n == 0) return dcpl;
+    std::vector<hsize_t> chunk(shape.begin(), shape.end());
+    const int64_t row = n / shape[0];
+    const int64_t rows =
+        std::max<int64_t>(1, std::min<int64_t>(shape[0], (1 << 20) / std::max<int64_t>(1, row * int64_t(elem_size))));
+    chunk[0] = static_cast<hsize_t>(rows);
+    if (H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0)
+      throw Failure("cannot set the chunking of a dataset (" + path + ")");
+    if (n * static_cast<int64_t>(elem_size) > (1 << 16)) {
+      H5Pset_shuffle(dcpl.get());
+      H5Pset_deflate(dcpl.get(), 4);
+    }
+    H5Pset_fletcher32(dcpl.get());
+    return dcpl;
+  }
+
+  void write_raw(const std::string& name, hid_t type, const void* data, const Shape& shape, size_t elem_size) {
     const int64_t n = shape_size(shape);
     std::vector<hsize_t> dims(shape.begin(), shape.end());
     Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
                                : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                  H5Sclose);
-    Handle dcpl = untimed(H5P_DATASET_CREATE);
-    // Large arrays are chunked along the first axis (~1 MiB chunks) and compressed.
-    if (!shape.empty() && n * static_cast<int64_t>(sizeof(T)) > (1 << 16) && shape[0] > 0) {
-      std::vector<hsize_t> chunk(dims);
-      const int64_t row = n / shape[0];
-      const int64_t rows = std::max<int64_t>(1, std::min<int64_t>(shape[0], (1 << 20) / std::max<int64_t>(1, row * sizeof(T))));
-      chunk[0] = static_cast<hsize_t>(rows);
-      H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
-      H5Pset_shuffle(dcpl.get());
-      H5Pset_deflate(dcpl.get(), 4);
-    }
+    Handle dcpl = data_props(shape, elem_size);
     pending_name = name;
     Handle lcpl = create_props();
-    Handle ds(H5Dcreate2(file.get(), name.c_str(), mem_type<T>(), space.get(), lcpl.get(), dcpl.get(),
-                         H5P_DEFAULT),
-              H5Dclose);
+    Handle ds(H5Dcreate2(file.get(), name.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT), H5Dclose);
     if (!ds.valid()) throw Failure("cannot create dataset " + name + " (" + path + ")");
-    if (n > 0 && H5Dwrite(ds.get(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    if (n > 0 && H5Dwrite(ds.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
       throw Failure("cannot write dataset " + name + " (" + path + ")");
+    if (ds.close() < 0) throw Failure("cannot write dataset " + name + " (" + path + ")");
   }
+
+  template <class T>
+  void write(const std::string& name, const T* data, const Shape& shape) {
+    write_raw(name, mem_type<T>(), data, shape, sizeof(T));
+  }
+  bool format_set = false;
 };
 
 Writer::Writer(const std::string& path, const Provenance& prov, bool force)
     : impl_(std::make_unique<Impl>(path, force)) {
+  // The file is built in memory (HDF5's core driver, no backing store) and written out by
+  // commit() with checked writes: HDF5 never touches the disk, so a full disk cannot leave a
+  // damaged file or a library in a bad state. The 1.10 format checksums all metadata.
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (impl_->out.is_stdout()) {
-    H5Pset_fapl_core(fapl.get(), 1 << 20, 0);  // in memory, no backing file
-    impl_->file = Handle(H5Fcreate("dnf-stdout.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  } else {
-    impl_->file =
-        Handle(H5Fcreate(impl_->out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
-  }
+  if (H5Pset_fapl_core(fapl.get(), 1 << 20, 0) < 0 ||
+      H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_LATEST) < 0)
+    throw Failure("cannot set up the HDF5 file access (" + path + ")");
+  // The root group, like every object, without timestamps (same data, same bytes).
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  H5Pset_obj_track_times(fcpl.get(), 0);
+  impl_->file = Handle(H5Fcreate("dnf-image.h5", H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
   if (!impl_->file.valid()) throw Failure("cannot create HDF5 file (" + path + ")");
-  set_attr("format", prov.format);
-  set_attr("format_version", prov.version);
+  if (!prov.format.empty()) set_format(prov.format, prov.version);
   set_attr("producer", prov.producer);
   set_attr("command", prov.command);
   set_attr("config", prov.config.dump());
@@ -186,6 +214,12 @@ Writer::~Writer() = default;
 
 const std::string& Writer::path() const { return impl_->path; }
 
+void Writer::set_format(const std::string& format, const std::string& version) {
+  set_attr("format", format);
+  set_attr("format_version", version);
+  impl_->format_set = true;
+}
+
 void Writer::write(const std::string& n, const float* d, const Shape& s) { impl_->write(n, d, s); }
 void Writer::write(const std::string& n, const double* d, const Shape& s) { impl_->write(n, d, s); }
 void Writer::write(const std::string& n, const int32_t* d, const Shape& s) { impl_->write(n, d, s); }
@@ -193,20 +227,12 @@ void Writer::write(const std::string& n, const int64_t* d, const Shape& s) { imp
 void Writer::write(const std::string& n, const uint8_t* d, const Shape& s) { impl_->write(n, d, s); }
 
 void Writer::write_strings(const std::string& name, const std::vector<std::string>& v) {
-  std::vector<const char*> ptrs;
-  for (const auto& s : v) ptrs.push_back(s.c_str());
-  hsize_t dim = v.size();
-  Handle space(H5Screate_simple(1, &dim, nullptr), H5Sclose);
-  Handle type = string_type();
-  impl_->pending_name = name;
-  Handle lcpl = impl_->create_props();
-  Handle dcpl = Impl::untimed(H5P_DATASET_CREATE);
-  Handle ds(H5Dcreate2(impl_->file.get(), name.c_str(), type.get(), space.get(), lcpl.get(), dcpl.get(),
-                       H5P_DEFAULT),
-            H5Dclose);
-  if (!ds.valid()) throw Failure("cannot create dataset " + name + " (" + path() + ")");
-  if (!v.empty() && H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
-    throw Failure("cannot write dataset " + name + " (" + path() + ")");
+  size_t width = 1;
+  for (const auto& s : v) width = std::max(width, s.size());
+  std::vector<char> buf(v.size() * width, '\0');
+  for (size_t i = 0; i < v.size(); ++i) std::memcpy(buf.data() + i * width, v[i].data(), v[i].size());
+  Handle type = fixed_string_type(width);
+  impl_->write_raw(name, type.get(), buf.data(), Shape{static_cast<int64_t>(v.size())}, width);
 }
 
 void Writer::create_group(const std::string& name) {
@@ -241,9 +267,9 @@ void Writer::set_attr(const std::string& object, const std::string& key, const n
   };
   if (value.is_string()) {
     const std::string s = value.get<std::string>();
-    const char* p = s.c_str();
-    Handle t = string_type();
-    write_scalar(t.get(), &p);
+    Handle t = fixed_string_type(s.size());
+    const std::string padded = s.empty() ? std::string(1, '\0') : s;
+    write_scalar(t.get(), padded.data());
   } else if (value.is_boolean()) {
     const uint8_t b = value.get<bool>();
     write_scalar(H5T_NATIVE_UINT8, &b);
@@ -274,20 +300,54 @@ void Writer::set_attr(const std::string& object, const std::string& key, const n
   }
 }
 
+void seal_superblock(std::vector<char>& image);  // below, beside the reader's check
+
 void Writer::commit() {
+  if (!impl_->format_set) throw Failure("internal error: no format attribute was set (" + path() + ")");
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) throw Failure("cannot flush (" + path() + ")");
-  if (impl_->out.is_stdout()) {
-    const ssize_t size = H5Fget_file_image(impl_->file.get(), nullptr, 0);
-    if (size < 0) throw Failure("cannot build the HDF5 image for stdout");
-    std::vector<char> bytes(static_cast<size_t>(size));
-    H5Fget_file_image(impl_->file.get(), bytes.data(), bytes.size());
-    impl_->out.set_stdout_bytes(std::move(bytes));
-  }
-  impl_->file.reset();
-  impl_->out.commit();
+  const ssize_t size = H5Fget_file_image(impl_->file.get(), nullptr, 0);
+  if (size < 0) throw Failure("cannot build the HDF5 file image (" + path() + ")");
+  std::vector<char> bytes(static_cast<size_t>(size));
+  if (H5Fget_file_image(impl_->file.get(), bytes.data(), bytes.size()) != size || impl_->file.close() < 0)
+    throw Failure("cannot build the HDF5 file image (" + path() + ")");
+  seal_superblock(bytes);
+  impl_->out.commit_bytes(bytes);
 }
 
 // ---------------------------------------------------------------------------------------------
+// HDF5 1.10 takes the image of an open file with its "open for writing" flag cleared in the
+// copy but the checksum still computed over the flag set: the image is sealed here as the library
+// leaves a closed file (flags 0, checksum over them).
+void seal_superblock(std::vector<char>& image) {
+  if (image.size() < 48 || (image[8] != 2 && image[8] != 3)) return;
+  image[11] = 0;
+  const uint32_t sum = io::lookup3(image.data(), 44, 0);
+  std::memcpy(image.data() + 44, &sum, 4);
+}
+
+void check_superblock(const std::vector<char>& image, const std::string& where) {
+  // Superblock version 2 or 3 (what our writer makes: HDF5 1.10 format) at offset 0: signature,
+  // version, offset and length sizes, flags, four addresses, then a lookup3 checksum. Older
+  // superblocks have no checksum and their files none on any metadata, so they are refused.
+  const auto* u = reinterpret_cast<const uint8_t*>(image.data());
+  if (image.size() < 48) throw InputError("HDF5 file too short for its superblock", where);
+  const int version = u[8];
+  if (version < 2 || version > 3)
+    throw InputError("HDF5 superblock version " + std::to_string(version) +
+                         " has no checksums (a file of dnf4d 0.1 or another program)",
+                     where, "regenerate it with this version of dnf4d");
+  if (u[9] != 8 || u[10] != 8) throw InputError("HDF5 superblock with unsupported address sizes", where);
+  uint32_t stored;
+  std::memcpy(&stored, u + 44, 4);
+  if (io::lookup3(u, 44, 0) != stored) throw InputError("damaged HDF5 file (superblock checksum)", where);
+  uint64_t base, eof;
+  std::memcpy(&base, u + 12, 8);
+  std::memcpy(&eof, u + 28, 8);
+  if (base != 0 || eof > image.size())
+    throw InputError("HDF5 file truncated (" + std::to_string(image.size()) + " of " + std::to_string(eof) + " bytes)",
+                     where);
+}
+
 struct Reader::Impl {
   std::string path;
   std::vector<char> image;  // keeps stdin bytes alive
@@ -295,6 +355,15 @@ struct Reader::Impl {
 
   [[noreturn]] void bad(const std::string& what, const std::string& name = {}) const {
     throw InputError(what, name.empty() ? path : path + ": " + name);
+  }
+  [[noreturn]] void bad_vlen(const std::string& what, const std::string& name) const {
+    bad(what + " holds variable-length strings (a file of dnf4d 0.1 or another program)", name);
+  }
+  // A dataset cannot hold more than its file's bytes times deflate's best ratio (about 1032:1):
+  // a damaged header claiming more is refused before anything is allocated.
+  void check_fits(int64_t count, size_t elem_size, const std::string& name) const {
+    const double bytes = double(count) * double(elem_size);
+    if (bytes > 1100.0 * double(image.size()) + 4096.0) bad("dataset larger than its file could hold", name);
   }
 
   Handle open_dataset(const std::string& name) const {
@@ -353,18 +422,20 @@ struct Reader::Impl {
       bad("dataset too large", name);
     }
     // A corrupt header can claim more data than the file can hold; check before allocating.
+    check_fits(n, sizeof(T), name);
     const haddr_t storage = H5Dget_storage_size(ds.get());
     if (n > 0 && H5Pget_layout(Handle(H5Dget_create_plist(ds.get()), H5Pclose).get()) == H5D_CONTIGUOUS &&
         storage < static_cast<haddr_t>(n) * sizeof(T))
       bad("dataset truncated", name);
     a.data.resize(static_cast<size_t>(n));
     if (n > 0 && H5Dread(ds.get(), mem_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()) < 0)
-      bad("cannot read dataset (truncated or corrupt file?)", name);
+      bad("cannot read dataset (damaged file: checksum or decompression failed)", name);
     return a;
   }
 
   void open_image(const std::string& name) {
     if (!io::is_hdf5_bytes(image)) bad("not an HDF5 file");
+    check_superblock(image, path);
     const hid_t id = H5LTopen_file_image(image.data(), image.size(), H5LT_FILE_IMAGE_DONT_COPY |
                                                                          H5LT_FILE_IMAGE_DONT_RELEASE);
     if (id < 0) bad("not a readable HDF5 file (truncated or corrupt?)");
@@ -415,18 +486,11 @@ nlohmann::json Reader::attr(const std::string& object, const std::string& key) c
   if (n < 0 || n > (1 << 24)) impl_->bad("attribute " + key + " has a bad size", obj);
   if (cls == H5T_STRING) {
     if (!scalar) impl_->bad("attribute " + key + " is a string array", obj);
-    if (H5Tis_variable_str(type.get()) > 0) {
-      Handle mt = string_type();
-      char* p = nullptr;
-      if (H5Aread(a.get(), mt.get(), &p) < 0) impl_->bad("cannot read attribute " + key, obj);
-      std::string s = p ? p : "";
-      H5free_memory(p);
-      return s;
-    }
+    if (H5Tis_variable_str(type.get()) != 0) impl_->bad_vlen("attribute " + key, obj);
     const size_t size = H5Tget_size(type.get());
+    if (size == 0 || size > impl_->image.size()) impl_->bad("attribute " + key + " has a bad size", obj);
     std::string s(size, '\0');
-    Handle mt(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mt.get(), size);
+    Handle mt = fixed_string_type(size);
     if (H5Aread(a.get(), mt.get(), s.data()) < 0) impl_->bad("cannot read attribute " + key, obj);
     s.resize(std::strlen(s.c_str()));
     return s;
@@ -518,6 +582,21 @@ std::vector<std::string> Reader::children(const std::string& group) const {
   return names;
 }
 
+std::vector<std::string> Reader::attr_names(const std::string& object) const {
+  const std::string obj = object_path(object);
+  if (obj != "/" && !impl_->exists(obj)) impl_->bad("missing object", obj);
+  std::vector<std::string> names;
+  auto visit = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  if (H5Aiterate_by_name(impl_->file.get(), obj.c_str(), H5_INDEX_NAME, H5_ITER_INC, nullptr, visit, &names,
+                         H5P_DEFAULT) < 0)
+    impl_->bad("cannot list attributes", obj);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 Shape Reader::shape(const std::string& name) const {
   Handle ds = impl_->open_dataset(name);
   return impl_->shape_of(ds.get(), name);
@@ -549,20 +628,22 @@ Array<uint8_t> Reader::read_u8(const std::string& n, const Shape& e) const { ret
 std::vector<std::string> Reader::read_strings(const std::string& name, int64_t expected_count) const {
   Handle ds = impl_->open_dataset(name);
   Handle type(H5Dget_type(ds.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0)
-    impl_->bad("dtype " + describe_type(type.get()) + ", expected variable-length strings", name);
+  if (H5Tget_class(type.get()) != H5T_STRING) impl_->bad("dtype " + describe_type(type.get()) + ", expected strings", name);
+  if (H5Tis_variable_str(type.get()) != 0) impl_->bad_vlen("dataset", name);
   const Shape s = impl_->shape_of(ds.get(), name);
   if (s.size() != 1) impl_->bad("shape " + shape_string(s) + ", expected one dimension", name);
   if (expected_count >= 0 && s[0] != expected_count)
     impl_->bad(std::to_string(s[0]) + " strings, expected " + std::to_string(expected_count), name);
-  std::vector<char*> ptrs(static_cast<size_t>(s[0]), nullptr);
-  Handle mt = string_type();
-  if (!ptrs.empty() && H5Dread(ds.get(), mt.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) < 0)
-    impl_->bad("cannot read dataset", name);
+  const size_t width = H5Tget_size(type.get());
+  impl_->check_fits(s[0], width, name);
+  std::vector<char> buf(static_cast<size_t>(s[0]) * width);
+  Handle mt = fixed_string_type(width);
+  if (!buf.empty() && H5Dread(ds.get(), mt.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
+    impl_->bad("cannot read dataset (damaged file?)", name);
   std::vector<std::string> out;
-  for (char* p : ptrs) {
-    out.emplace_back(p ? p : "");
-    H5free_memory(p);
+  for (int64_t i = 0; i < s[0]; ++i) {
+    const char* p = buf.data() + i * width;
+    out.emplace_back(p, strnlen(p, width));
   }
   return out;
 }

@@ -24,7 +24,7 @@ struct Array {
 
 // The standard root attributes of every dnf4d file (STYLE.md "Files").
 struct Provenance {
-  std::string format;             // e.g. "dnf.sdf-samples"
+  std::string format;             // the format name (set by the format owners in common/formats)
   std::string version = "1.0";    // format_version "MAJOR.MINOR"
   std::string producer;           // program and dnf4d version
   std::string command;            // the command line
@@ -52,7 +52,11 @@ class Writer {
   void write(const std::string& name, const std::vector<T>& v) {
     write(name, v.data(), Shape{static_cast<int64_t>(v.size())});
   }
+  // Fixed-length UTF-8 strings (the longest sets the width).
   void write_strings(const std::string& name, const std::vector<std::string>& v);
+  // Sets the `format` and `format_version` attributes (format owners in common/formats call this;
+  // commit() refuses a file without a format).
+  void set_format(const std::string& format, const std::string& version);
   void create_group(const std::string& name);
 
   // Attribute on an object ("" or "/" = root). Numbers, strings, bools and flat numeric arrays
@@ -92,6 +96,7 @@ class Reader {
   nlohmann::json attr_or(const std::string& object, const std::string& key,
                          const nlohmann::json& fallback) const;
   std::vector<std::string> children(const std::string& group) const;  // sorted names
+  std::vector<std::string> attr_names(const std::string& object) const;  // sorted; "" = root
   Shape shape(const std::string& name) const;
   // Every dataset in the file, as full paths without the leading "/" (sorted).
   std::vector<std::string> datasets() const;
@@ -109,5 +114,10 @@ class Reader {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Checks an HDF5 file image's superblock (version 2/3 with a valid checksum, addresses within the
+// image); InputError naming `where` otherwise. Every Reader does this before the library parses
+// anything.
+void check_superblock(const std::vector<char>& image, const std::string& where);
 
 }  // namespace dnf::h5

@@ -1,1 +1,1 @@
-dnf_library(meshing DEPS dnf_io dnf_cli dnf_geometry OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json assimp::assimp)
+dnf_library(meshing VDB DEPS dnf_cli dnf_geometry dnf_io OpenVDB::openvdb nlohmann_json::nlohmann_json)

@@ -1,6 +1,8 @@
 // Shape level set + mesh + per-frame motion (see extract.hpp).
 #include "common/meshing/extract.hpp"
 
+#include "common/geometry/level_set.hpp"
+
 #include "common/meshing/components.hpp"
 
 #include <cmath>
@@ -13,7 +15,7 @@ namespace dnf::meshing {
 Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>& frames, const GridOptions& opt) {
   Extracted out;
   out.level_set = evaluate_sdf(shape, opt);
-  out.mesh = mesh_level_set(*out.level_set.grid, 0.0, opt.where);
+  out.mesh = geometry::mesh_level_set(*out.level_set.grid, 0.0, opt.where);
   out.dropped_faces = drop_small_components(out.mesh, opt.min_component);
   const Mesh& mesh = out.mesh;
   MeshSequence& s = out.sequence;

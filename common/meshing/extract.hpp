@@ -1,4 +1,4 @@
-// From fields to an animated mesh (SPEC 6): the shape field into a level set and a mesh, then
+// From fields to an animated mesh (supplement sec. 1.3): the shape field into a level set and a mesh, then
 // every vertex moved by the motion field of each frame; faces stay.
 #pragma once
 #include <array>

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include <openvdb/tools/SignedFloodFill.h>
-#include <openvdb/tools/VolumeToMesh.h>
 
 #include "common/cli/program.hpp"
 #include "common/io/error.hpp"
@@ -213,28 +212,6 @@ SdfGrid evaluate_sdf(const SdfFunction& field, const GridOptions& opt) {
   out.grid = grid;
   out.stats.seconds = cli::now_seconds() - t0;
   return out;
-}
-
-Mesh mesh_level_set(const openvdb::FloatGrid& grid, double iso, const std::string& where) {
-  init_openvdb();
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(grid, points, triangles, quads, iso, 0.0, true);
-  Mesh m;
-  m.vertices.reserve(points.size());
-  for (const auto& p : points) m.vertices.push_back({p.x(), p.y(), p.z()});
-  m.faces.reserve(triangles.size() + 2 * quads.size());
-  // volumeToMesh winds faces clockwise seen from outside for a negative-inside level set;
-  // reversed here so normals point outward.
-  for (const auto& t : triangles)
-    m.faces.push_back({static_cast<int32_t>(t[0]), static_cast<int32_t>(t[2]), static_cast<int32_t>(t[1])});
-  for (const auto& q : quads) {
-    m.faces.push_back({static_cast<int32_t>(q[0]), static_cast<int32_t>(q[2]), static_cast<int32_t>(q[1])});
-    m.faces.push_back({static_cast<int32_t>(q[0]), static_cast<int32_t>(q[3]), static_cast<int32_t>(q[2])});
-  }
-  if (m.faces.empty()) throw InputError("no surface: the level set has no zero crossing to mesh", where);
-  return m;
 }
 
 }  // namespace dnf::meshing

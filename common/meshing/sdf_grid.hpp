@@ -1,5 +1,5 @@
 // Signed distance fields evaluated on a grid over [-1, 1]^3 into an OpenVDB level set, and the
-// level set meshed at iso 0 (SPEC 6). The field is any callback, so the same path serves the
+// level set meshed at iso 0 (supplement sec. 1.3). The field is any callback, so the same path serves the
 // dictionary networks, analytic test shapes and benchmarks.
 //
 // Sparse evaluation: the field is first evaluated on a coarse lattice (every `coarse_stride`-th
@@ -62,10 +62,5 @@ SdfGrid evaluate_sdf(const SdfFunction& field, const GridOptions& opt);
 
 // The stride evaluate_sdf uses for these options (1 = dense).
 int effective_stride(const GridOptions& opt);
-
-// openvdb::tools::volumeToMesh at `iso`, quads split into triangles, outward orientation
-// (counter-clockwise seen from outside, negative inside). Throws InputError "no surface"
-// (naming `where`) when the mesh is empty.
-Mesh mesh_level_set(const openvdb::FloatGrid& grid, double iso = 0.0, const std::string& where = "");
 
 }  // namespace dnf::meshing

@@ -1,5 +1,5 @@
 // Squared-L2 Chamfer distance between point clouds and between sequences of point clouds
-// (SPEC 7): CD(A, B) = mean_a min_b |a - b|^2 + mean_b min_a |a - b|^2 (the sum of the two
+// (docs/stages.md, evaluate): CD(A, B) = mean_a min_b |a - b|^2 + mean_b min_a |a - b|^2 (the sum of the two
 // directional means, as the reference's distChamfer: dl.mean + dr.mean).
 #pragma once
 #include <cstdint>

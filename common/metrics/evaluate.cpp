@@ -2,6 +2,7 @@
 #include "common/metrics/evaluate.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -10,10 +11,14 @@
 #include "common/cli/program.hpp"
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
+#include "common/io/random.hpp"
+#include "common/metrics/bootstrap.hpp"
 #include "common/metrics/emd.hpp"
 #include "common/metrics/set_metrics.hpp"
 
 namespace dnf::metrics {
+
+cli::KeyTable evaluate_keys() { return {cli::integer_key("points", 1, 1e7, "Surface points per frame")}; }
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -82,6 +87,36 @@ std::vector<SequenceEntry> list_sequences(const std::string& where, const std::s
   return out;
 }
 
+MotionStats motion_stats(const MeshSequence& s, int64_t frames) {
+  MotionStats m;
+  const int64_t V = s.num_vertices, F = std::min<int64_t>(frames > 0 ? frames : s.num_frames, s.num_frames);
+  if (V == 0 || F < 2) return m;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (int64_t v = 0; v < V; ++v)
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], double(s.positions[3 * v + c]));
+      hi[c] = std::max(hi[c], double(s.positions[3 * v + c]));
+    }
+  const double diag = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  if (!(diag > 0)) return m;
+  auto dist = [&](int64_t fa, int64_t fb, int64_t v) {
+    const float* a = &s.positions[3 * (fa * V + v)];
+    const float* b = &s.positions[3 * (fb * V + v)];
+    const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  };
+  double amp = 0, steps = 0;
+  for (int64_t f = 1; f < F; ++f)
+    for (int64_t v = 0; v < V; ++v) {
+      amp = std::max(amp, dist(f, 0, v));
+      steps += dist(f, f - 1, v);
+    }
+  m.amplitude = amp / diag;
+  m.step = steps / double(V * (F - 1)) / diag;
+  return m;
+}
+
 PreparedSet prepare_set(const std::vector<MeshSequence>& seqs, const std::vector<std::string>& names,
                         const std::vector<std::string>& paths, const EvaluateOptions& opt) {
   PreparedSet s;
@@ -106,11 +141,13 @@ PreparedSet prepare_set(const std::vector<MeshSequence>& seqs, const std::vector
   s.clouds.resize(seqs.size());
   s.packed.resize(seqs.size());
   s.scales.resize(seqs.size());
+  s.motion.resize(seqs.size());
   for (size_t i = 0; i < seqs.size(); ++i) {
+    s.motion[i] = motion_stats(seqs[i], frames);
     try {
       s.clouds[i] = sample_sequence(seqs[i], opt.points, mix_seed(opt.seed, content_hash(seqs[i])), frames);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(e.what(), paths[i]);
+    } catch (const InputError&) {
+      throw InputError("a frame has no surface area to sample", paths[i]);
     }
     s.scales[i] = normalize_sequence(s.clouds[i]).scale;
     s.packed[i] = pack(s.clouds[i]);
@@ -151,7 +188,7 @@ DistanceMatrix emd_matrix(const PreparedSet& a, const PreparedSet& b, bool symme
 }
 
 void add_metrics(json& out, const std::string& suffix, const DistanceMatrix& sr, const DistanceMatrix& rr,
-                 const DistanceMatrix& ss, MmdCov* keep) {
+                 const DistanceMatrix& ss, MmdCov* keep, const EvaluateOptions& opt) {
   const MmdCov mc = mmd_cov(sr);
   const OneNna nna = one_nna(rr, ss, sr);
   out["MMD-" + suffix] = mc.mmd;
@@ -164,6 +201,16 @@ void add_metrics(json& out, const std::string& suffix, const DistanceMatrix& sr,
   out["reported"]["MMD-" + suffix + " x 1e3"] = mc.mmd * 1e3;
   out["reported"]["COV-" + suffix + " %"] = mc.cov * 100;
   out["reported"]["1-NNA-" + suffix + " %"] = nna.accuracy * 100;
+  if (opt.bootstrap > 0) {
+    BootstrapOptions b;
+    b.resamples = opt.bootstrap;
+    b.level = opt.confidence;
+    b.seed = derive_seed(opt.seed, stream_id("bootstrap " + suffix));
+    const SetIntervals ci = bootstrap_intervals(sr, rr, ss, b);
+    out["intervals"]["MMD-" + suffix] = {ci.mmd.lo, ci.mmd.hi};
+    out["intervals"]["COV-" + suffix] = {ci.cov.lo, ci.cov.hi};
+    out["intervals"]["1-NNA-" + suffix] = {ci.nna.lo, ci.nna.hi};
+  }
   if (keep) *keep = mc;
 }
 }  // namespace
@@ -192,17 +239,58 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   const DistanceMatrix rr = chamfer_matrix(ref, ref, true, "reference x reference");
   const DistanceMatrix ss = chamfer_matrix(gen, gen, true, "generated x generated");
   MmdCov cd;
-  add_metrics(out, "CD", sr, rr, ss, &cd);
+  add_metrics(out, "CD", sr, rr, ss, &cd, opt);
   if (opt.emd) {
     if (gen.clouds[0].points != ref.clouds[0].points) throw InputError("EMD needs equal point counts", "--points");
     cli::info("EMD (auction, epsilon " + std::to_string(opt.emd_epsilon) + ")");
     const DistanceMatrix esr = emd_matrix(gen, ref, false, opt.emd_epsilon);
     const DistanceMatrix err = emd_matrix(ref, ref, true, opt.emd_epsilon);
     const DistanceMatrix ess = emd_matrix(gen, gen, true, opt.emd_epsilon);
-    add_metrics(out, "EMD", esr, err, ess, nullptr);
+    add_metrics(out, "EMD", esr, err, ess, nullptr, opt);
     out["emd"] = {{"definition", "mean Euclidean distance of the best one-to-one matching, frame-averaged"},
                   {"solver", "auction with epsilon scaling"},
                   {"epsilon", opt.emd_epsilon}};
+  }
+
+  if (opt.bootstrap > 0) {
+    const double nr = double(ref.size()), ng = double(gen.size());
+    // A rough half-width for a proportion near 50% at these sizes: intervals wider than the
+    // difference between two results mean this set cannot separate them.
+    const double cov_half = 1.96 * std::sqrt(0.25 / nr), nna_half = 1.96 * std::sqrt(0.25 / (nr + ng));
+    out["bootstrap"] = {{"resamples", opt.bootstrap},
+                        {"confidence", opt.confidence},
+                        {"method", "percentile; generated and reference sets resampled independently with "
+                                   "replacement; 1-NNA skips an item's own copies"},
+                        {"cov_step", 1.0 / nr},
+                        {"nna_step", 1.0 / (nr + ng)}};
+    std::string note = "with " + std::to_string(ref.size()) + " references and " + std::to_string(gen.size()) +
+                       " samples, COV moves in steps of " + std::to_string(100.0 / nr).substr(0, 4) +
+                       " points and its interval spans about +-" + std::to_string(100 * cov_half).substr(0, 4) +
+                       " points (1-NNA +-" + std::to_string(100 * nna_half).substr(0, 4) +
+                       "); two results whose intervals overlap are not separated by a set this size";
+    out["bootstrap"]["separation"] = note;
+  }
+
+  // Motion: how far and how smoothly the sequences move (relative to their size).
+  auto motion_summary = [](const PreparedSet& s) {
+    double a = 0, st = 0;
+    for (const auto& m : s.motion) {
+      a += m.amplitude;
+      st += m.step;
+    }
+    const double n = std::max<double>(1, double(s.motion.size()));
+    return json{{"amplitude", a / n}, {"step", st / n}};
+  };
+  out["motion"] = {{"definition", "amplitude: largest vertex displacement from frame 0; step: mean vertex move "
+                                  "between consecutive frames; both over the diagonal of frame 0's bounding box, "
+                                  "averaged over sequences"},
+                   {"generated", motion_summary(gen)},
+                   {"reference", motion_summary(ref)}};
+  {
+    const json g = out["motion"]["generated"], r = out["motion"]["reference"];
+    const double ra = r["amplitude"].get<double>(), rs = r["step"].get<double>();
+    out["motion"]["amplitude_ratio"] = ra > 0 ? g["amplitude"].get<double>() / ra : 0.0;
+    out["motion"]["step_ratio"] = rs > 0 ? g["step"].get<double>() / rs : 0.0;
   }
 
   // Copy report: each sample's nearest training sequence, judged against how near held-out
@@ -226,6 +314,8 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
     json e = {{"name", gen.names[i]},
               {"file", gen.paths[i]},
               {"scale", gen.scales[i]},
+              {"amplitude", gen.motion[i].amplitude},
+              {"step", gen.motion[i].step},
               {"nearest_reference", ref.names[cd.nearest_reference[i]]},
               {"nearest_reference_cd", cd.nearest_reference_distance[i]}};
     if (train.size() > 0) {
@@ -243,7 +333,10 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   }
   out["per_sample"] = per;
   json refs = json::array();
-  for (size_t j = 0; j < ref.size(); ++j) refs.push_back({{"name", ref.names[j]}, {"scale", ref.scales[j]}});
+  for (size_t j = 0; j < ref.size(); ++j) refs.push_back({{"name", ref.names[j]},
+                    {"scale", ref.scales[j]},
+                    {"amplitude", ref.motion[j].amplitude},
+                    {"step", ref.motion[j].step}});
   out["references"] = refs;
   if (train.size() > 0)
     out["copy_report"] = {{"threshold_cd", threshold},

@@ -1,5 +1,5 @@
 // The `evaluate` program's work: read sets of mesh sequences (a folder of .anime files or a
-// manifest.tsv), sample and normalise them (SPEC 7), and compute MMD / COV / 1-NNA with the
+// manifest.tsv), sample and normalise them (docs/stages.md, evaluate), and compute MMD / COV / 1-NNA with the
 // Chamfer distance (and EMD on request), plus a nearest-training-sequence report.
 #pragma once
 #include <cstdint>
@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli/settings.hpp"
 #include "common/io/mesh.hpp"
 #include "common/metrics/chamfer.hpp"
 
@@ -23,15 +24,28 @@ struct SequenceEntry {
 // manifest has the column). Throws InputError for a missing folder, bad manifest or empty set.
 std::vector<SequenceEntry> list_sequences(const std::string& dir_or_manifest, const std::string& split);
 
+// How much a sequence moves, relative to the diagonal of its first frame's bounding box:
+// amplitude = the largest displacement of any vertex from its frame-0 position; step = the mean
+// over vertices and frames of the distance a vertex moves from one frame to the next. Jitter
+// shows as a step that is large for the amplitude.
+struct MotionStats {
+  double amplitude = 0, step = 0;
+};
+MotionStats motion_stats(const MeshSequence& s, int64_t frames);
+
 // A set ready for the metrics: sampled, normalised and packed.
 struct PreparedSet {
   std::vector<std::string> names, paths;
   std::vector<SequenceCloud> clouds;   // normalised points (F, N, 3) per sequence
   std::vector<PackedSequence> packed;  // the same, laid out for the Chamfer kernel
   std::vector<double> scales;          // per-sequence normalisation scale
+  std::vector<MotionStats> motion;     // per sequence, from the meshes' own vertices
   int64_t frames = 0;
   size_t size() const { return names.size(); }
 };
+
+// The keys of the `evaluate` preset section.
+cli::KeyTable evaluate_keys();
 
 struct EvaluateOptions {
   int64_t points = 2048;
@@ -39,6 +53,8 @@ struct EvaluateOptions {
   uint64_t seed = 1;
   bool emd = false;
   double emd_epsilon = 1e-5;
+  int64_t bootstrap = 1000;  // resamples for the confidence intervals (0: none)
+  double confidence = 0.95;
 };
 
 // Samples every sequence with seed mix(seed, content hash): identical meshes get identical points

@@ -1,5 +1,5 @@
 // Distribution metrics between a set of generated sequences and a set of reference sequences
-// (SPEC 7): MMD, COV and 1-NNA over a sequence distance (frame-averaged Chamfer or EMD).
+// (docs/stages.md, evaluate): MMD, COV and 1-NNA over a sequence distance (frame-averaged Chamfer or EMD).
 //
 // Ties (distances compared exactly, as doubles):
 // - COV: a sample whose nearest references tie covers the lowest-index one (argmin, as the

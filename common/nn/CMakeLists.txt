@@ -1,1 +1,1 @@
-dnf_library(nn TORCH DEPS dnf_io dnf_cli)
+dnf_library(nn TORCH DEPS dnf_cli dnf_formats dnf_io nlohmann_json::nlohmann_json)

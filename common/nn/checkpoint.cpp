@@ -5,18 +5,23 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
 #include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
 
 namespace dnf::nn {
 
-std::mt19937_64 epoch_rng(uint64_t seed, int64_t epoch) {
-  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(epoch),
-                    static_cast<uint32_t>(static_cast<uint64_t>(epoch) >> 32), 0x65706fu};
-  return std::mt19937_64(seq);
+namespace {
+constexpr char kCheckpointMagic[9] = "DNFCKPT1";
+constexpr size_t kCheckpointHeader = 24;
+}  // namespace
+
+Rng epoch_rng(uint64_t seed, int64_t epoch) {
+  return Rng(derive_seed(seed, streams::kEpoch, static_cast<uint64_t>(epoch)));
 }
 
 Checkpoint::Checkpoint(std::string path) : path_(std::move(path)) {}
@@ -28,13 +33,11 @@ void Checkpoint::remove() const { std::remove(path_.c_str()); }
 
 void Checkpoint::save(const TrainingState& s, const nlohmann::json& fingerprint) const {
   torch::serialize::OutputArchive archive;
-  std::ostringstream rng;
-  rng << s.rng;
   const nlohmann::json meta = {{"format", "dnf.checkpoint"}, {"version", 1},
                                {"fingerprint", fingerprint},   {"epoch", s.epoch},
                                {"step", s.step},               {"epoch_step", s.epoch_step},
                                {"epoch_loss_sum", s.epoch_loss_sum}, {"loss_history", s.loss_history},
-                               {"rng", rng.str()},             {"extra", s.extra}};
+                               {"rng", s.rng.state()},             {"extra", s.extra}};
   archive.write("meta", c10::IValue(meta.dump()));
   for (const auto& [name, m] : modules_) {
     torch::serialize::OutputArchive sub;
@@ -47,22 +50,45 @@ void Checkpoint::save(const TrainingState& s, const nlohmann::json& fingerprint)
     archive.write("optimizer." + name, sub);
   }
   for (const auto& [name, t] : tensors_) archive.write("tensor." + name, t->detach().cpu());
-  io::AtomicFile out(path_, true);
+  std::ostringstream payload(std::ios::binary);
   try {
-    archive.save_to(out.temp_path());
+    archive.save_to(payload);
   } catch (const std::exception& e) {
-    throw Failure("cannot write the checkpoint (" + path_ + ")");
+    throw Failure("cannot serialise the checkpoint (" + path_ + ")");
   }
-  out.commit();
+  // Container: magic, payload length, checksum of the payload, then the libtorch archive, so a
+  // truncated or damaged checkpoint is refused before libtorch reads it.
+  const std::string body = payload.str();
+  std::vector<char> bytes(kCheckpointHeader);
+  const uint64_t length = body.size(), sum = io::checksum64(body.data(), body.size());
+  std::memcpy(bytes.data(), kCheckpointMagic, 8);
+  std::memcpy(bytes.data() + 8, &length, 8);
+  std::memcpy(bytes.data() + 16, &sum, 8);
+  bytes.insert(bytes.end(), body.begin(), body.end());
+  io::AtomicFile out(path_, true);
+  out.commit_bytes(bytes);
 }
 
 void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
   if (!exists())
     throw InputError("no checkpoint to resume from", path_, "run without --resume, or name it with --checkpoint");
+  const std::vector<char> bytes = io::read_all(path_);
+  uint64_t length = 0, sum = 0;
+  if (bytes.size() < kCheckpointHeader || std::memcmp(bytes.data(), kCheckpointMagic, 8) != 0)
+    throw InputError("not a dnf4d checkpoint", path_);
+  std::memcpy(&length, bytes.data() + 8, 8);
+  std::memcpy(&sum, bytes.data() + 16, 8);
+  if (length != bytes.size() - kCheckpointHeader)
+    throw InputError("checkpoint truncated (" + std::to_string(bytes.size() - kCheckpointHeader) + " of " +
+                         std::to_string(length) + " bytes)",
+                     path_, "delete it and start again, or resume from a copy");
+  if (io::checksum64(bytes.data() + kCheckpointHeader, length) != sum)
+    throw InputError("checkpoint damaged (checksum mismatch)", path_, "delete it and start again, or resume from a copy");
   torch::serialize::InputArchive archive;
   nlohmann::json meta;
   try {
-    archive.load_from(path_);
+    std::istringstream in(std::string(bytes.begin() + kCheckpointHeader, bytes.end()), std::ios::binary);
+    archive.load_from(in);
     c10::IValue v;
     if (!archive.try_read("meta", v) || !v.isString()) throw std::runtime_error("no meta record");
     meta = nlohmann::json::parse(v.toStringRef());
@@ -104,8 +130,7 @@ void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
   s.epoch_step = meta["epoch_step"];
   s.epoch_loss_sum = meta["epoch_loss_sum"];
   s.loss_history = meta["loss_history"].get<std::vector<double>>();
-  std::istringstream rng(meta["rng"].get<std::string>());
-  rng >> s.rng;
+  s.rng.set_state(meta["rng"].get<Rng::State>());
   s.extra = meta["extra"];
 }
 
@@ -113,20 +138,25 @@ TrainingLoop::TrainingLoop(Checkpoint& checkpoint, CheckpointOptions opts, nlohm
     : ckpt_(checkpoint), opts_(std::move(opts)), fingerprint_(std::move(fingerprint)), seed_(seed) {}
 
 bool TrainingLoop::start() {
+  // Programs install the handler when they start (Program::set_resumable); a signal that came
+  // while the inputs were being read is honoured here, with a checkpoint of the starting state.
   cli::install_interrupt_handler();
-  if (opts_.resume) {
+  const bool resumed = opts_.resume;
+  if (resumed) {
     ckpt_.load(state_, fingerprint_);
     saved_once_ = true;
     cli::info("resuming from " + ckpt_.path() + " at epoch " + std::to_string(state_.epoch) + ", step " +
               std::to_string(state_.step));
-    return true;
+  } else {
+    state_.rng = Rng(derive_seed(seed_, streams::kTraining));
   }
-  std::seed_seq seq{static_cast<uint32_t>(seed_), static_cast<uint32_t>(seed_ >> 32), 0x7472u};
-  state_.rng = std::mt19937_64(seq);
-  return false;
+  if (cli::interrupted()) interrupt();
+  return resumed;
 }
 
-void TrainingLoop::save() const { ckpt_.save(state_, fingerprint_); }
+void TrainingLoop::save() const {
+  if (writer_) ckpt_.save(state_, fingerprint_);
+}
 
 void TrainingLoop::interrupt() {
   save();
@@ -135,7 +165,7 @@ void TrainingLoop::interrupt() {
                     "run the same command with --resume to continue");
 }
 
-void TrainingLoop::end_step(double loss) {
+void TrainingLoop::end_step(double loss, bool interrupted) {
   double best = std::numeric_limits<double>::infinity();
   for (double l : state_.loss_history) best = std::min(best, l);
   const bool exploded = std::isfinite(best) && best > 0 && loss > opts_.explode_factor * best;
@@ -152,7 +182,8 @@ void TrainingLoop::end_step(double loss) {
   state_.step += 1;
   state_.epoch_step += 1;
   state_.epoch_loss_sum += loss;
-  if (cli::interrupted()) interrupt();
+  stop_ = interrupted;
+  if (stop_) interrupt();
 }
 
 void TrainingLoop::end_epoch() {
@@ -161,7 +192,7 @@ void TrainingLoop::end_epoch() {
   state_.epoch += 1;
   state_.epoch_step = 0;
   state_.epoch_loss_sum = 0;
-  if (cli::interrupted()) interrupt();
+  if (stop_) interrupt();
   if (opts_.every > 0 && state_.epoch % opts_.every == 0) {
     save();
     saved_once_ = true;
@@ -169,7 +200,7 @@ void TrainingLoop::end_epoch() {
 }
 
 void TrainingLoop::finish() {
-  if (ckpt_.exists() && (saved_once_ || opts_.resume)) ckpt_.remove();
+  if (writer_ && ckpt_.exists() && (saved_once_ || opts_.resume)) ckpt_.remove();
 }
 
 }  // namespace dnf::nn

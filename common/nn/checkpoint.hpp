@@ -24,7 +24,6 @@
 // threads, provided all randomness after start() comes from state().rng or epoch_rng().
 #pragma once
 #include <cstdint>
-#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +32,7 @@
 #include <torch/torch.h>
 
 #include "common/cli/program.hpp"
+#include "common/io/random.hpp"
 #include "common/nn/options.hpp"
 
 namespace dnf::nn {
@@ -46,13 +46,13 @@ struct TrainingState {
   int64_t epoch_step = 0;              // steps taken in the current, unfinished epoch
   double epoch_loss_sum = 0;           // sum of the step losses of the current epoch
   std::vector<double> loss_history;    // mean step loss of every completed epoch
-  std::mt19937_64 rng;                 // all randomness of the training steps
+  Rng rng;                             // all randomness of the training steps
   nlohmann::json extra = nlohmann::json::object();  // the trainer's own small state
 };
 
 // A deterministic generator for epoch-level choices (batch order), independent of how many
 // numbers the steps drew, so an epoch can be resumed in the middle.
-std::mt19937_64 epoch_rng(uint64_t seed, int64_t epoch);
+Rng epoch_rng(uint64_t seed, int64_t epoch);
 
 // The set of things saved together. Objects are held by reference: they must outlive this.
 class Checkpoint {
@@ -90,8 +90,12 @@ class TrainingLoop {
 
   // After each optimiser step with that step's loss. Throws Failure when the loss is not finite
   // or exploded (the checkpoint on disk, if any, is the last good one and is kept); on SIGINT
-  // or SIGTERM writes a checkpoint and throws Interrupted (exit 4).
-  void end_step(double loss);
+  // or SIGTERM writes a checkpoint and throws Interrupted (exit 4). Data-parallel trainers pass
+  // the loss summed over the ranks and whether any rank was interrupted, so all ranks agree.
+  void end_step(double loss) { end_step(loss, cli::interrupted()); }
+  void end_step(double loss, bool interrupted);
+  // Only the writing rank (rank 0) writes and removes checkpoints; the others keep the state.
+  void set_writer(bool writer) { writer_ = writer; }
   // After each epoch: records the epoch's mean loss, advances the epoch, writes the periodic
   // checkpoint (--checkpoint-every) and handles an interrupt like end_step.
   void end_epoch();
@@ -108,6 +112,8 @@ class TrainingLoop {
   uint64_t seed_;
   TrainingState state_;
   bool saved_once_ = false;
+  bool writer_ = true;
+  bool stop_ = false;  // an interrupt seen at the last end_step
 };
 
 }  // namespace dnf::nn

@@ -3,7 +3,14 @@
 
 #include <thread>
 
+#if defined(DNF_WITH_CUDA)
+#include <ATen/cuda/CUDAContext.h>
+#include <c10/cuda/CUDACachingAllocator.h>
+#endif
+
 #include "common/io/error.hpp"
+#include "common/nn/microbatch.hpp"
+#include "common/nn/ranks.hpp"
 
 // OpenBLAS exports this; weak so we still link against another BLAS.
 extern "C" void openblas_set_num_threads(int) __attribute__((weak));
@@ -27,9 +34,39 @@ torch::Device select_device(const std::string& spec) {
 
 void configure_threads(int threads) {
   torch::set_num_threads(1);
-  int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+  // "All cores" is shared among the ranks on this node.
+  const int local = std::max(1, rank_info_from_environment().local_world);
+  int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()) / local;
   if (n < 1) n = 1;
   if (openblas_set_num_threads) openblas_set_num_threads(n);
+}
+
+double device_total_memory(torch::Device device) {
+#if defined(DNF_WITH_CUDA)
+  if (device.is_cuda()) return double(at::cuda::getDeviceProperties(device.has_index() ? device.index() : 0)->totalGlobalMem);
+#endif
+  (void)device;
+  return 0;
+}
+
+double device_peak_memory(torch::Device device) {
+#if defined(DNF_WITH_CUDA)
+  if (device.is_cuda()) {
+    const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(device.has_index() ? device.index() : 0);
+    return double(stats.allocated_bytes[0].peak);
+  }
+#endif
+  (void)device;
+  return peak_rss_bytes();
+}
+
+bool device_has_bf16(torch::Device device) {
+#if defined(DNF_WITH_CUDA)
+  if (device.is_cuda()) return at::cuda::getDeviceProperties(device.has_index() ? device.index() : 0)->major >= 8;
+#endif
+  if (!device.is_cpu()) return false;
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512bf16");
 }
 
 }  // namespace dnf::nn

@@ -20,6 +20,14 @@ torch::Device select_device(const std::string& spec);
 // 0 = all cores (std::thread::hardware_concurrency). Deterministic for a fixed thread count.
 void configure_threads(int threads);
 
+// What a device can hold and did hold: total memory and the peak allocated by this process in
+// bytes (CUDA: the caching allocator's figures; CPU: 0 total and the peak resident size).
+double device_total_memory(torch::Device device);
+double device_peak_memory(torch::Device device);
+// Whether the device has native bfloat16 matrix products (CPU: AVX512-BF16/AMX; CUDA: compute
+// capability 8.0 or newer).
+bool device_has_bf16(torch::Device device);
+
 // add_device_option(prog, spec) (--device) is in options.hpp.
 
 }  // namespace dnf::nn

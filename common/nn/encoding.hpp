@@ -1,4 +1,4 @@
-// The positional encoding of SPEC 2: x (3 values) -> [pi x, sin(f pi x), cos(f pi x) for
+// The positional encoding of docs/stages.md, fit-shape: x (3 values) -> [pi x, sin(f pi x), cos(f pi x) for
 // f = 1, 2, 4, ..., 2^(F-1)] = 3 + 6F values; per frequency the 3 sines, then the 3 cosines.
 #pragma once
 #include <torch/torch.h>

@@ -1,7 +1,9 @@
 // Field MLP and field files (see field.hpp).
 #include "common/nn/field.hpp"
 
+#include "common/formats/field_file.hpp"
 #include "common/io/error.hpp"
+#include "common/nn/device.hpp"
 #include "common/nn/tensor_io.hpp"
 
 namespace dnf::nn {
@@ -34,8 +36,10 @@ FieldMLPImpl::FieldMLPImpl(const FieldConfig& config) : config_(config) {
   }
 }
 
-torch::Tensor FieldMLPImpl::weight(int64_t l) const {
-  return wn_.at(l) ? wn_[l]->weight() : lin_.at(l)->weight;
+torch::Tensor FieldMLPImpl::weight(int64_t l, torch::ScalarType dtype) const {
+  if (!wn_.at(l)) return lin_.at(l)->weight.to(dtype);
+  const torch::Tensor v = wn_[l]->weight_v.to(dtype), g = wn_[l]->weight_g.to(dtype);
+  return v * (g / v.norm(2, 1)).unsqueeze(1);
 }
 torch::Tensor FieldMLPImpl::bias(int64_t l) const { return wn_.at(l) ? wn_[l]->bias : lin_.at(l)->bias; }
 
@@ -46,11 +50,7 @@ torch::Tensor FieldMLPImpl::apply_output(const torch::Tensor& y) const {
 torch::ScalarType compute_type_for(const std::string& precision, torch::Device device) {
   if (precision == "fp32") return torch::kFloat32;
   if (precision == "bf16") return torch::kBFloat16;
-  if (precision == "auto") {
-    if (!device.is_cpu()) return torch::kFloat32;
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx512bf16") ? torch::kBFloat16 : torch::kFloat32;
-  }
+  if (precision == "auto") return device_has_bf16(device) ? torch::kBFloat16 : torch::kFloat32;
   throw UsageError("precision must be fp32, bf16 or auto (got " + precision + ")");
 }
 
@@ -102,34 +102,44 @@ torch::Tensor FieldMLPImpl::forward_flat(const torch::Tensor& input) {
 }
 
 void write_field(h5::Writer& w, const Field& f) {
-  w.set_attr("network", f.config.to_json());
-  write_module(w, "network", *f.net);
-  write_tensor(w, "codes", f.codes);
-  if (f.config.kind == "motion") write_tensor(w, "shape_codes", f.shape_codes);
-  w.write_strings("names", f.names);
-  w.write("loss", f.loss);
+  formats::FieldFile ff;
+  ff.config = f.config;
+  for (int64_t l = 0; l < f.config.num_layers(); ++l) {
+    formats::FieldLayer L;
+    const auto params = module_arrays(*f.net->named_children()["layer" + std::to_string(l)]);
+    L.weight_norm = params.count("weight_v") > 0;
+    L.weight = params.at(L.weight_norm ? "weight_v" : "weight");
+    if (L.weight_norm) L.g = params.at("weight_g");
+    L.bias = params.at("bias");
+    ff.layers.push_back(std::move(L));
+  }
+  ff.codes = to_array(f.codes);
+  if (f.config.kind == "motion") ff.shape_codes = to_array(f.shape_codes);
+  ff.names = f.names;
+  ff.loss = f.loss;
+  formats::write_field_file(w, ff);
 }
 
 Field read_field(const std::string& path, const std::string& kind) {
-  h5::Reader r(path);
-  r.expect_format(field_format(kind), 1);
+  const formats::FieldFile ff = formats::read_field_file(path, kind);
   Field f;
-  nlohmann::json net = r.attr("", "network");
-  if (net.is_string()) net = nlohmann::json::parse(net.get<std::string>());
-  f.config = FieldConfig::from_json(net, path + ": network");
-  if (f.config.kind != kind) throw InputError("field network is a " + f.config.kind + " field, expected " + kind, path);
+  f.config = ff.config;
   f.net = FieldMLP(f.config);
-  read_module(r, "network", *f.net);
-  f.names = r.read_strings("names");
-  const int64_t I = static_cast<int64_t>(f.names.size());
-  if (kind == "shape") {
-    f.codes = read_tensor(r, "codes", {I, f.config.code_dims.at(0)});
-  } else {
-    if (f.config.code_dims.size() != 2) throw InputError("motion field needs code_dims [Ls, Lm]", path);
-    f.codes = read_tensor(r, "codes", {I, -1, f.config.code_dims[1]});
-    f.shape_codes = read_tensor(r, "shape_codes", {I, f.config.code_dims[0]});
+  for (int64_t l = 0; l < f.config.num_layers(); ++l) {
+    const formats::FieldLayer& L = ff.layers[l];
+    auto layer = f.net->named_children()["layer" + std::to_string(l)];
+    const bool want_wn = l < f.config.depth && f.config.weight_norm;
+    if (L.weight_norm != want_wn)
+      throw InputError("layer " + std::to_string(l) + (want_wn ? " lacks" : " has") + " weight normalisation",
+                       path + ": network/layer" + std::to_string(l));
+    ArrayMap arrays{{want_wn ? "weight_v" : "weight", L.weight}, {"bias", L.bias}};
+    if (want_wn) arrays["weight_g"] = L.g;
+    load_module(*layer, arrays, path + ": network/layer" + std::to_string(l));
   }
-  if (r.has("loss")) f.loss = r.read_f32("loss", {-1}).data;
+  f.names = ff.names;
+  f.codes = to_tensor(ff.codes);
+  if (f.config.kind == "motion") f.shape_codes = to_tensor(ff.shape_codes);
+  f.loss = ff.loss;
   return f;
 }
 

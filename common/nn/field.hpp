@@ -1,16 +1,18 @@
-// The neural field MLP of SPEC 2/3 (shape: codes + encoding -> tanh SDF; motion: shape code +
-// motion code + encoding of a frame-0 point -> offset), and the dnf.shape-field /
-// dnf.motion-field files that hold a trained one with its codes.
+// The neural field MLP (docs/formats.md "Shape and motion fields"; shape: codes + encoding ->
+// tanh SDF; motion: shape code + motion code + encoding of a frame-0 point -> offset), and the
+// trained field with its codes as stored in dnf.shape-field / dnf.motion-field files.
 #pragma once
 #include <string>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "common/formats/field_config.hpp"
 #include "common/io/h5.hpp"
-#include "common/nn/field_config.hpp"
 
 namespace dnf::nn {
+
+using formats::FieldConfig;
 
 // y = x W^T + b with W = g * v / ||v_row|| (weight normalisation, one g per output).
 // Parameters: weight_v (out, in), weight_g (out), bias (out); initialised like torch's
@@ -43,8 +45,9 @@ class FieldMLPImpl : public torch::nn::Module {
   // and activations cast per call; parameters, gradients and the output layer stay float32).
   void set_compute_type(torch::ScalarType t) { compute_ = t; }
   torch::ScalarType compute_type() const { return compute_; }
-  // Layer l's weight with weight norm folded in (out, in), and its bias.
-  torch::Tensor weight(int64_t l) const;
+  // Layer l's weight with weight norm folded in (out, in), and its bias. `dtype` kDouble folds
+  // in double precision (the dictionary's SVD wants the exact weight).
+  torch::Tensor weight(int64_t l, torch::ScalarType dtype = torch::kFloat32) const;
   torch::Tensor bias(int64_t l) const;
 
  private:
@@ -66,18 +69,15 @@ struct Field {
   std::vector<float> loss;     // per epoch
 };
 
-// "fp32" -> kFloat32, "bf16" -> kBFloat16, "auto" -> kBFloat16 on a CPU with native bf16
-// matrix instructions (AVX512-BF16/AMX), else kFloat32. UsageError for anything else.
+// "fp32" -> kFloat32, "bf16" -> kBFloat16, "auto" -> kBFloat16 on a device with native bf16
+// matrix products (CPU: AVX512-BF16/AMX; GPU: compute capability 8.0+), else kFloat32.
+// UsageError for anything else.
 torch::ScalarType compute_type_for(const std::string& precision, torch::Device device);
 
-inline const char* field_format(const std::string& kind) {
-  return kind == "motion" ? "dnf.motion-field" : "dnf.shape-field";
-}
-
-// Writes the field's datasets and the `network` attribute into `w` (the caller commits).
+// Writes the field (formats::write_field_file) into `w` (the caller commits).
 void write_field(h5::Writer& w, const Field& f);
-// Reads and checks a field file of the given kind ("shape" | "motion"); InputError on any
-// missing dataset, wrong shape or a file of another format.
-Field read_field(const std::string& path, const std::string& kind);
+// Reads and checks a field file of the given kind ("shape", "motion" or "" for either);
+// InputError on any missing dataset, wrong shape or a file of another format.
+Field read_field(const std::string& path, const std::string& kind = "");
 
 }  // namespace dnf::nn

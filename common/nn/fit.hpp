@@ -1,5 +1,5 @@
 // fit-shape and fit-motion as library calls (torch-free header; the stages and the tests call
-// these): auto-decoder training of a shape or motion field and its codes (SPEC 2 and 3), or
+// these): auto-decoder training of a shape or motion field and its codes (docs/stages.md, fit-shape and fit-motion), or
 // of new codes against a frozen field (codes_only).
 #pragma once
 #include <cstdint>
@@ -9,11 +9,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli/settings.hpp"
 #include "common/nn/options.hpp"
 
 namespace dnf::nn {
 
-// One `shape_field` or `motion_field` preset section (pipelines/presets/*.json).
+// The keys of a `shape_field` or `motion_field` preset section (kind "shape" | "motion").
+cli::KeyTable field_keys(const std::string& kind);
+
+// One `shape_field` or `motion_field` preset section (pipelines/presets/*.json), already checked
+// against field_keys().
 struct FitSettings {
   int64_t code_dim = 0, width = 0, depth = 8, skip_layer = 4, frequencies = 0;
   int64_t epochs = 0, batch_sequences = 0, points_per_sequence = 0;
@@ -44,6 +49,7 @@ struct FitJob {
   bool codes_only = false;          // fit only codes against the frozen networks of `field`
   std::string field;                // the trained field for codes_only
   CheckpointOptions checkpoint;
+  ScaleOptions scale;               // micro-batches and ranks
   // Called after every optimiser step (before the interrupt check) with the global step count;
   // tests use it to stop a run at a known point.
   std::function<void(int64_t step)> on_step;

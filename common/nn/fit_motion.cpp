@@ -1,9 +1,11 @@
-// fit-motion: the motion auto-decoder of SPEC 3 ([z_s, z_m^t, enc(x_0)] -> x_0 + offset)
+// fit-motion: the motion auto-decoder of docs/stages.md, fit-motion ([z_s, z_m^t, enc(x_0)] -> x_0 + offset)
 // fitted to dnf.motion-samples files with frozen shape codes, or new motion codes against a
 // frozen motion field. One optimiser step per batch covers all frames.
 #include <map>
 
 #include "common/cli/program.hpp"
+#include "common/formats/field_file.hpp"
+#include "common/formats/samples.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/device.hpp"
@@ -18,15 +20,12 @@ struct MotionSet {
   torch::Tensor points;  // (F, N, 3): positions in frame t, frame 0 = rest
 };
 
-MotionSet read_motion_samples(const std::string& path) {
-  h5::Reader r(path);
-  r.expect_format("dnf.motion-samples", 1);
+MotionSet read_motion_set(const std::string& path) {
+  formats::MotionSamplesFile f = formats::read_motion_samples(path);
   MotionSet s;
-  s.name = detail::sequence_name(r);
-  auto pts = r.read_f32("points", {-1, -1, 3});
-  if (pts.dim(0) < 1 || pts.dim(1) < 1) throw InputError("no samples in dataset points", path);
-  detail::check_finite(pts.data, path + ": points");
-  s.points = torch::from_blob(pts.data.data(), {pts.dim(0), pts.dim(1), 3}, torch::kFloat32).clone();
+  s.name = f.name;
+  s.points = torch::from_blob(f.samples.points.data(), {f.samples.frames, f.samples.surface.size(), 3}, torch::kFloat32)
+                 .clone();
   return s;
 }
 }  // namespace
@@ -42,7 +41,7 @@ FitReport fit_motion(const FitJob& job) {
   std::vector<MotionSet> sets;
   Field f;
   for (const auto& p : job.inputs) {
-    sets.push_back(read_motion_samples(p));
+    sets.push_back(read_motion_set(p));
     f.names.push_back(sets.back().name);
     if (sets.back().points.size(0) != sets.front().points.size(0))
       throw InputError("has " + std::to_string(sets.back().points.size(0)) + " frames, " + job.inputs.front() +
@@ -109,27 +108,36 @@ FitReport fit_motion(const FitJob& job) {
   detail::TrainSpec spec;
   spec.job = &job;
   spec.field = &f;
-  spec.format = field_format("motion");
+  spec.format = formats::field_format("motion");
   spec.instances = I;
-  spec.evals_per_sequence = P * T;
-  spec.loss = [&](const torch::Tensor& seqs, int64_t epoch, std::mt19937_64& rng) {
+  spec.frames = T;
+  spec.draw = [&](const torch::Tensor& seqs, Rng& rng) {
     const torch::Tensor seqs_cpu = seqs.cpu();
     const int64_t* id = seqs_cpu.data_ptr<int64_t>();
     std::vector<torch::Tensor> tgt;
     for (int64_t i = 0; i < seqs_cpu.numel(); ++i) {
-      // The same point indices in every frame (SPEC 1).
+      // The same point indices in every frame.
       const torch::Tensor idx = detail::draw_indices(points[id[i]].size(1), P, rng).to(device);
       tgt.push_back(points[id[i]].index_select(1, idx));
     }
-    const torch::Tensor y = torch::stack(tgt);                      // (B, T, P, 3)
-    const torch::Tensor x0 = y.select(1, 0);                        // (B, P, 3)
-    const torch::Tensor zm = f.codes.index_select(0, seqs);         // (B, T, Lm)
-    const torch::Tensor zs = zs_all.index_select(0, seqs).unsqueeze(1).expand({-1, T, -1});
-    const torch::Tensor off = f.net->forward(torch::cat({zs, zm}, 2), positional_encoding(x0, Fq));
+    const torch::Tensor y = torch::stack(tgt);     // (B, T, P, 3)
+    return detail::FitBatch{seqs, y.select(1, 0), y};  // x: frame-0 points (B, P, 3)
+  };
+  spec.chunk_loss = [&](const detail::FitBatch& b, const Chunk& c, int64_t epoch) {
+    const int64_t B = b.seqs.size(0);
+    const torch::Tensor rows = b.seqs.narrow(0, c.item_lo, c.items());
+    const torch::Tensor x0 = b.x.narrow(0, c.item_lo, c.items()).narrow(1, c.point_lo, c.points());  // (n, m, 3)
+    const torch::Tensor y = b.y.narrow(0, c.item_lo, c.items()).narrow(1, c.frame_lo, c.frames()).narrow(2, c.point_lo, c.points());
+    const torch::Tensor zm = f.codes.index_select(0, rows).narrow(1, c.frame_lo, c.frames());  // (n, g, Lm)
+    const torch::Tensor zs = zs_all.index_select(0, rows).unsqueeze(1).expand({-1, c.frames(), -1});
+    const torch::Tensor off = f.net->forward(torch::cat({zs, zm}, 2), positional_encoding(x0, Fq));  // (n, g, m, 3)
     const torch::Tensor diff = x0.unsqueeze(1) + off - y;
-    const torch::Tensor data = mse ? diff.pow(2).mean() : diff.abs().mean();
-    const torch::Tensor reg = zm.pow(2).sum(2).mean() * (s.reg_weight(epoch) / static_cast<double>(Lm));
-    return data + reg;
+    // The mean over the batch's B x T x P x 3 coordinates, this chunk's share.
+    torch::Tensor loss = (mse ? diff.pow(2) : diff.abs()).sum() / double(B * T * P * 3);
+    // The code term once per (sequence, frame): mean over them of |z_m|^2 / Lm.
+    if (c.first_of_item_frame())
+      loss = loss + zm.pow(2).sum() * (s.reg_weight(epoch) / static_cast<double>(Lm) / double(B * T));
+    return loss;
   };
   return detail::train(spec, device);
 }

@@ -1,8 +1,10 @@
-// fit-shape: the shape auto-decoder of SPEC 2 (codes + encoding -> tanh SDF) fitted to
+// fit-shape: the shape auto-decoder of docs/stages.md, fit-shape (codes + encoding -> tanh SDF) fitted to
 // dnf.sdf-samples files, or new codes against a frozen shape field.
 #include <cmath>
 
 #include "common/cli/program.hpp"
+#include "common/formats/field_file.hpp"
+#include "common/formats/samples.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/device.hpp"
@@ -18,19 +20,13 @@ struct SdfSet {
   torch::Tensor sdf;     // (N)
 };
 
-SdfSet read_sdf_samples(const std::string& path) {
-  h5::Reader r(path);
-  r.expect_format("dnf.sdf-samples", 1);
+SdfSet read_sdf_set(const std::string& path) {
+  formats::SdfSamplesFile f = formats::read_sdf_samples(path);
+  const int64_t n = f.samples.size();
   SdfSet s;
-  s.name = detail::sequence_name(r);
-  auto pts = r.read_f32("points", {-1, 3});
-  const int64_t n = pts.dim(0);
-  if (n < 1) throw InputError("no samples in dataset points", path);
-  auto sdf = r.read_f32("sdf", {n});
-  detail::check_finite(pts.data, path + ": points");
-  detail::check_finite(sdf.data, path + ": sdf");
-  s.points = torch::from_blob(pts.data.data(), {n, 3}, torch::kFloat32).clone();
-  s.sdf = torch::from_blob(sdf.data.data(), {n}, torch::kFloat32).clone();
+  s.name = f.name;
+  s.points = torch::from_blob(f.samples.points.data(), {n, 3}, torch::kFloat32).clone();
+  s.sdf = torch::from_blob(f.samples.sdf.data(), {n}, torch::kFloat32).clone();
   return s;
 }
 }  // namespace
@@ -45,7 +41,7 @@ FitReport fit_shape(const FitJob& job) {
   std::vector<SdfSet> sets;
   Field f;
   for (const auto& p : job.inputs) {
-    sets.push_back(read_sdf_samples(p));
+    sets.push_back(read_sdf_set(p));
     f.names.push_back(sets.back().name);
   }
   detail::check_unique_names(f.names, job.inputs);
@@ -88,10 +84,9 @@ FitReport fit_shape(const FitJob& job) {
   detail::TrainSpec spec;
   spec.job = &job;
   spec.field = &f;
-  spec.format = field_format("shape");
+  spec.format = formats::field_format("shape");
   spec.instances = I;
-  spec.evals_per_sequence = P;
-  spec.loss = [&](const torch::Tensor& seqs, int64_t epoch, std::mt19937_64& rng) {
+  spec.draw = [&](const torch::Tensor& seqs, Rng& rng) {
     const torch::Tensor seqs_cpu = seqs.cpu();
     const int64_t* id = seqs_cpu.data_ptr<int64_t>();
     std::vector<torch::Tensor> x, y;
@@ -100,12 +95,22 @@ FitReport fit_shape(const FitJob& job) {
       x.push_back(points[id[i]].index_select(0, idx));
       y.push_back(sdfs[id[i]].index_select(0, idx));
     }
-    const torch::Tensor xs = torch::stack(x), ys = torch::stack(y);  // (B, P, 3), (B, P)
-    const torch::Tensor z = f.codes.index_select(0, seqs);           // (B, L)
+    const int64_t B = seqs_cpu.numel();
+    return detail::FitBatch{seqs, torch::stack(x), torch::stack(y).view({B, 1, P, 1})};  // (B, P, 3), (B, 1, P, 1)
+  };
+  spec.chunk_loss = [&](const detail::FitBatch& b, const Chunk& c, int64_t epoch) {
+    const int64_t B = b.seqs.size(0);
+    const torch::Tensor rows = b.seqs.narrow(0, c.item_lo, c.items());
+    const torch::Tensor xs = b.x.narrow(0, c.item_lo, c.items()).narrow(1, c.point_lo, c.points());
+    const torch::Tensor ys = b.y.narrow(0, c.item_lo, c.items()).narrow(2, c.point_lo, c.points());
+    const torch::Tensor z = f.codes.index_select(0, rows);  // (n, L)
     const torch::Tensor pred = f.net->forward(z.unsqueeze(1), positional_encoding(xs, F)).reshape_as(ys);
-    const torch::Tensor data = (pred.clamp(-clamp, clamp) - ys.clamp(-clamp, clamp)).abs().mean();
-    const torch::Tensor reg = z.pow(2).sum(1).mean() * (s.reg_weight(epoch) / static_cast<double>(L));
-    return data + reg;
+    // mean |clamp(f) - clamp(sdf)| over the batch's B x P samples, this chunk's share.
+    torch::Tensor loss = (pred.clamp(-clamp, clamp) - ys.clamp(-clamp, clamp)).abs().sum() / double(B * P);
+    // The code term once per sequence: mean over the batch of |z|^2 / L.
+    if (c.first_of_item_frame())
+      loss = loss + z.pow(2).sum() * (s.reg_weight(epoch) / static_cast<double>(L) / double(B));
+    return loss;
   };
   return detail::train(spec, device);
 }

@@ -22,7 +22,19 @@ void add_checkpoint_options(cli::Program& prog, CheckpointOptions& opts);
 // opts.path, else output + ".ckpt" (output "-": "<program name>.ckpt" in the current folder).
 std::string checkpoint_path(const CheckpointOptions& opts, const std::string& output);
 
-// Adds `--device SPEC` (default "auto") to the program; `spec` receives the value.
+// Adds `--device NAME` (default "auto") to the program; `spec` receives the value.
 void add_device_option(cli::Program& prog, std::string& spec);
+
+// How a training step is spread: over micro-batches in bounded memory, and over ranks.
+struct ScaleOptions {
+  double memory_gb = 0;      // --memory: budget for one step (0 = what the device has, with a margin)
+  int64_t chunk_rows = 0;    // --chunk: point evaluations (or examples) per micro-batch (0 = from the budget)
+  int nproc = 1;             // --nproc: local ranks this program starts (1 = just this process)
+  double dist_timeout = 120; // --dist-timeout: seconds for rendezvous and each collective
+};
+
+// Adds --memory, --chunk, --nproc and --dist-timeout. With --nproc N > 1 the program starts N
+// ranks of itself (ranks.hpp) instead of running the work.
+void add_scale_options(cli::Program& prog, ScaleOptions& opts);
 
 }  // namespace dnf::nn

@@ -1,39 +1,11 @@
-// Tensor and module (de)serialisation to HDF5 (see tensor_io.hpp).
+// Tensor <-> array conversions (see tensor_io.hpp).
 #include "common/nn/tensor_io.hpp"
+
+#include <cstring>
 
 #include "common/io/error.hpp"
 
 namespace dnf::nn {
-namespace {
-
-std::string join(const std::string& prefix, const std::string& name) {
-  if (prefix.empty() || prefix == "/") return h5_path(name);
-  std::string p = prefix;
-  while (!p.empty() && p.back() == '/') p.pop_back();
-  return p + "/" + h5_path(name);
-}
-
-h5::Shape shape_of(const torch::Tensor& t) {
-  h5::Shape s(t.sizes().begin(), t.sizes().end());
-  if (s.empty()) s.push_back(1);
-  return s;
-}
-
-void copy_into(const h5::Reader& r, const std::string& name, torch::Tensor& dst) {
-  if (!r.has(name)) throw InputError("missing dataset " + name, r.path() + ": " + name);
-  const h5::Shape want = shape_of(dst);
-  torch::Tensor src;
-  if (dst.is_floating_point()) {
-    src = read_tensor(r, name, want);
-  } else {
-    auto a = r.read_i64(name, want);
-    src = torch::from_blob(a.data.data(), {static_cast<int64_t>(a.data.size())}, torch::kInt64).clone();
-  }
-  torch::NoGradGuard no_grad;
-  dst.copy_(src.reshape(dst.sizes()).to(dst.device(), dst.scalar_type()));
-}
-
-}  // namespace
 
 std::string h5_path(const std::string& torch_name) {
   std::string s = torch_name;
@@ -42,32 +14,52 @@ std::string h5_path(const std::string& torch_name) {
   return s;
 }
 
-void write_tensor(h5::Writer& w, const std::string& name, const torch::Tensor& t) {
-  const h5::Shape shape = shape_of(t);
-  if (t.is_floating_point()) {
-    const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
-    w.write(name, c.data_ptr<float>(), shape);
-  } else {
-    const torch::Tensor c = t.detach().to(torch::kCPU, torch::kInt64).contiguous();
-    w.write(name, c.data_ptr<int64_t>(), shape);
-  }
+h5::Array<float> to_array(const torch::Tensor& t) {
+  const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+  h5::Array<float> a;
+  a.shape.assign(c.sizes().begin(), c.sizes().end());
+  if (a.shape.empty()) a.shape.push_back(1);
+  a.data.resize(static_cast<size_t>(c.numel()));
+  if (c.numel() > 0) std::memcpy(a.data.data(), c.data_ptr<float>(), a.data.size() * sizeof(float));
+  return a;
 }
 
-torch::Tensor read_tensor(const h5::Reader& r, const std::string& name, const h5::Shape& expected) {
-  if (!r.has(name)) throw InputError("missing dataset " + name, r.path() + ": " + name);
-  h5::Array<float> a = r.read_f32(name, expected);
+torch::Tensor to_tensor(const h5::Array<float>& a) {
   std::vector<int64_t> sizes(a.shape.begin(), a.shape.end());
-  return torch::from_blob(a.data.data(), sizes, torch::kFloat32).clone();
+  return torch::from_blob(const_cast<float*>(a.data.data()), sizes, torch::kFloat32).clone();
 }
 
-void write_module(h5::Writer& w, const std::string& prefix, const torch::nn::Module& m) {
-  for (const auto& p : m.named_parameters(true)) write_tensor(w, join(prefix, p.key()), p.value());
-  for (const auto& b : m.named_buffers(true)) write_tensor(w, join(prefix, b.key()), b.value());
+ArrayMap module_arrays(const torch::nn::Module& m) {
+  ArrayMap out;
+  for (const auto& p : m.named_parameters(true)) out[h5_path(p.key())] = to_array(p.value());
+  for (const auto& b : m.named_buffers(true)) out[h5_path(b.key())] = to_array(b.value());
+  return out;
 }
 
-void read_module(const h5::Reader& r, const std::string& prefix, torch::nn::Module& m) {
-  for (auto& p : m.named_parameters(true)) copy_into(r, join(prefix, p.key()), p.value());
-  for (auto& b : m.named_buffers(true)) copy_into(r, join(prefix, b.key()), b.value());
+namespace {
+void copy_into(const ArrayMap& arrays, const std::string& name, torch::Tensor& dst, const std::string& where) {
+  const auto it = arrays.find(name);
+  if (it == arrays.end()) throw InputError("missing parameter " + name, where);
+  h5::Shape want(dst.sizes().begin(), dst.sizes().end());
+  if (want.empty()) want.push_back(1);
+  if (it->second.shape != want)
+    throw InputError("parameter " + name + " has shape " + h5::shape_string(it->second.shape) + ", expected " +
+                         h5::shape_string(want),
+                     where);
+  torch::NoGradGuard no_grad;
+  dst.copy_(to_tensor(it->second).reshape(dst.sizes()).to(dst.device(), dst.scalar_type()));
+}
+}  // namespace
+
+void load_module(torch::nn::Module& m, const ArrayMap& arrays, const std::string& where) {
+  for (auto& p : m.named_parameters(true)) copy_into(arrays, h5_path(p.key()), p.value(), where);
+  for (auto& b : m.named_buffers(true)) copy_into(arrays, h5_path(b.key()), b.value(), where);
+}
+
+int64_t parameter_count(const torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
 }
 
 }  // namespace dnf::nn

@@ -1,6 +1,8 @@
-// Tensors and whole torch modules in our HDF5 files: one dataset per tensor, module parameters
-// and buffers under their module path with '.' -> '/' (STYLE.md "Files"), h5py-readable.
+// Tensors and whole torch modules to and from the plain arrays of the format owners
+// (common/formats): float32 CPU copies, parameters and buffers named by module path with '/'
+// separators ("layer0/weight_v"), so the files stay h5py-readable (STYLE.md "Files").
 #pragma once
+#include <map>
 #include <string>
 
 #include <torch/torch.h>
@@ -9,24 +11,23 @@
 
 namespace dnf::nn {
 
+using ArrayMap = std::map<std::string, h5::Array<float>>;
+
 // "layer0.weight_v" -> "layer0/weight_v".
 std::string h5_path(const std::string& torch_name);
 
-// Writes `t` as float32 (floating tensors) or int64 (integer/bool tensors), moved to the CPU
-// and made contiguous; a 0-d tensor is stored with shape [1].
-void write_tensor(h5::Writer& w, const std::string& name, const torch::Tensor& t);
+// A float32, contiguous CPU copy (a 0-d tensor becomes shape [1]).
+h5::Array<float> to_array(const torch::Tensor& t);
+// A CPU float32 tensor of the array's shape (copied).
+torch::Tensor to_tensor(const h5::Array<float>& a);
 
-// Reads a float32 dataset as a CPU float32 tensor. `expected` as in h5::Reader (-1 = any
-// extent, empty = any shape); a wrong dtype or shape throws InputError naming file and dataset.
-torch::Tensor read_tensor(const h5::Reader& r, const std::string& name, const h5::Shape& expected = {});
+// Every parameter and buffer of `m` (recursive) under its path.
+ArrayMap module_arrays(const torch::nn::Module& m);
+// Copies each parameter and buffer of `m` from `arrays` (in place, keeping device and dtype; no
+// autograd). A missing name or a wrong shape throws InputError naming `where` and the name.
+void load_module(torch::nn::Module& m, const ArrayMap& arrays, const std::string& where);
 
-// Every parameter and buffer of `m` (named_parameters()/named_buffers(), recursive) as
-// `<prefix>/<path>`; prefix "" writes at the root.
-void write_module(h5::Writer& w, const std::string& prefix, const torch::nn::Module& m);
-
-// Copies `<prefix>/<path>` into each parameter and buffer of `m` (in place, keeping device and
-// dtype; no autograd). Every name must exist with the module's exact shape: a missing dataset
-// or wrong shape throws InputError naming the file and the dataset.
-void read_module(const h5::Reader& r, const std::string& prefix, torch::nn::Module& m);
+// Values in the module's parameters (what the optimiser holds state for).
+int64_t parameter_count(const torch::nn::Module& m);
 
 }  // namespace dnf::nn

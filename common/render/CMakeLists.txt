@@ -1,2 +1,2 @@
 find_package(ZLIB REQUIRED)
-dnf_library(render DEPS dnf_io OpenEXR::OpenEXR ZLIB::ZLIB OpenVDB::openvdb TBB::tbb)
+dnf_library(render DEPS dnf_geometry dnf_io OpenEXR::OpenEXR ZLIB::ZLIB)

@@ -1,7 +1,7 @@
 // Loading inputs for the renderer (see load.hpp).
 #include "common/render/load.hpp"
 
-#include <openvdb/tools/VolumeToMesh.h>
+#include "common/geometry/level_set.hpp"
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
@@ -12,19 +12,7 @@ namespace dnf::render {
 
 Mesh mesh_level_set(const std::string& path) {
   const io::LevelSet ls = io::read_level_set(path);
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*ls.grid, points, tris, quads, 0.0, 0.0);
-  Mesh m;
-  for (const auto& p : points) m.vertices.push_back({p.x(), p.y(), p.z()});
-  for (const auto& q : quads) {
-    m.faces.push_back({int32_t(q[0]), int32_t(q[1]), int32_t(q[2])});
-    m.faces.push_back({int32_t(q[0]), int32_t(q[2]), int32_t(q[3])});
-  }
-  for (const auto& t : tris) m.faces.push_back({int32_t(t[0]), int32_t(t[1]), int32_t(t[2])});
-  if (m.faces.empty()) throw InputError("level set has no zero crossing to draw", path);
-  return m;
+  return geometry::mesh_level_set(*ls.grid, 0.0, path);
 }
 
 MeshSequence load_renderable(const std::string& path) {

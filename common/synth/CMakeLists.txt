@@ -1,1 +1,1 @@
-dnf_library(synth DEPS dnf_geometry dnf_render assimp::assimp OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
+dnf_library(synth VDB DEPS dnf_geometry dnf_io Eigen3::Eigen assimp::assimp OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-#include "common/synth/rng.hpp"
+#include "common/io/random.hpp"
 
 namespace dnf::synth {
 

@@ -17,7 +17,7 @@ Identity make_identity(int index, const std::string& plan_kind, uint64_t seed, i
   char name[32];
   std::snprintf(name, sizeof name, "animal%02d", index);
   id.name = name;
-  Rng rng(derive_seed(seed, "identity", static_cast<uint64_t>(index)));
+  Rng rng(derive_seed(seed, stream_id("identity"), static_cast<uint64_t>(index)));
   id.plan = make_body_plan(plan_kind, rng);
   id.rest = mesh_body(id.plan, target_vertices, &id.stats);
   id.weights = compute_weights(id.plan, id.rest);
@@ -26,10 +26,10 @@ Identity make_identity(int index, const std::string& plan_kind, uint64_t seed, i
 
 std::vector<std::string> assign_splits(int identities, int motions, double test_fraction, int holdout, uint64_t seed) {
   std::vector<std::string> split(static_cast<size_t>(identities) * motions, "train");
-  Rng rng(derive_seed(seed, "split"));
+  Rng rng(derive_seed(seed, stream_id("split")));
   std::vector<int> order(identities);
   std::iota(order.begin(), order.end(), 0);
-  for (int i = identities - 1; i > 0; --i) std::swap(order[i], order[rng.integer(i + 1)]);
+  for (int i = identities - 1; i > 0; --i) std::swap(order[i], order[rng.below(i + 1)]);
   std::vector<bool> held(identities, false);
   for (int i = 0; i < std::min(holdout, identities); ++i) {
     held[order[i]] = true;
@@ -48,7 +48,7 @@ std::vector<std::string> assign_splits(int identities, int motions, double test_
       std::vector<int> free;
       for (int m = 0; m < motions; ++m)
         if (split[i * motions + m] == "train") free.push_back(m);
-      const int m = free[rng.integer(static_cast<int64_t>(free.size()))];
+      const int m = free[rng.below(free.size())];
       split[i * motions + m] = "test";
       ++tested[i], --want;
     }
@@ -96,7 +96,7 @@ std::vector<SequenceItem> make_dataset(const DatasetOptions& opt, std::vector<Id
     it.motion = motions[k % M];
     it.split = split[k];
     it.file = id.name + "_" + it.motion + opt.extension;
-    Rng rng(derive_seed(opt.seed, id.name + "/" + it.motion));
+    Rng rng(derive_seed(opt.seed, stream_id(id.name + "/" + it.motion)));
     it.params = draw_motion(it.motion, id.plan, rng);
     it.sequence = animate(id.plan, id.rest, id.weights, it.params, opt.frames);
     it.sequence.attrs = {{"name", id.name + "_" + it.motion}, {"identity", id.name}, {"body_plan", id.plan.kind},

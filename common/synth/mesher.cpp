@@ -1,6 +1,8 @@
 // Body meshing (see mesher.hpp).
 #include "common/synth/mesher.hpp"
 
+#include "common/geometry/level_set.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -8,7 +10,6 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/SignedFloodFill.h>
-#include <openvdb/tools/VolumeToMesh.h>
 #include <tbb/parallel_for.h>
 
 #include "common/geometry/topology.hpp"
@@ -121,29 +122,12 @@ Mesh mesh_at_voxel_size(const BodyPlan& plan, double h) {
         }
   }
   openvdb::tools::signedFloodFill(grid->tree());
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*grid, points, tris, quads, 0.0, 0.0);
-  Mesh m;
-  m.vertices.resize(points.size());
-  for (size_t i = 0; i < points.size(); ++i) m.vertices[i] = {points[i].x(), points[i].y(), points[i].z()};
-  auto len2 = [&](uint32_t a, uint32_t b) {
-    const auto d = points[a] - points[b];
-    return d.lengthSqr();
-  };
-  for (const auto& q : quads) {
-    // Split along the shorter diagonal.
-    if (len2(q[0], q[2]) <= len2(q[1], q[3])) {
-      m.faces.push_back({int32_t(q[0]), int32_t(q[1]), int32_t(q[2])});
-      m.faces.push_back({int32_t(q[0]), int32_t(q[2]), int32_t(q[3])});
-    } else {
-      m.faces.push_back({int32_t(q[0]), int32_t(q[1]), int32_t(q[3])});
-      m.faces.push_back({int32_t(q[1]), int32_t(q[2]), int32_t(q[3])});
-    }
+  // An empty level set (a plan outside the grid) is not a surface to keep: an empty mesh.
+  try {
+    return geometry::mesh_level_set(*grid);
+  } catch (const InputError&) {
+    return Mesh();
   }
-  for (const auto& t : tris) m.faces.push_back({int32_t(t[0]), int32_t(t[1]), int32_t(t[2])});
-  return m;
 }
 
 Mesh mesh_body(const BodyPlan& plan, int64_t target, MeshingStats* stats) {
@@ -165,8 +149,6 @@ Mesh mesh_body(const BodyPlan& plan, int64_t target, MeshingStats* stats) {
         }
       m.vertices = std::move(verts);
     }
-    if (signed_volume(m) < 0)
-      for (Tri& t : m.faces) std::swap(t[1], t[2]);
     const auto topo = geometry::analyze(m);
     if (topo.closed() && topo.manifold() && topo.oriented() && topo.components == 1) {
       canonicalize(m);

@@ -98,14 +98,29 @@ void idle_pose(const BodyPlan& plan, const MotionParams& m, double s, double u, 
   }
 }
 
+// The length of the tail from its base joint to its last joint, relative to the body length.
+double tail_length(const BodyPlan& plan) {
+  Eigen::Vector3d base = Eigen::Vector3d::Zero(), tip = Eigen::Vector3d::Zero();
+  int lo = 1 << 30, hi = -1;
+  for (const Bone& b : plan.bones) {
+    if (b.role != Role::Tail) continue;
+    if (b.chain < lo) lo = b.chain, base = b.joint;
+    if (b.chain > hi) hi = b.chain, tip = b.joint;
+  }
+  return hi < 0 ? 0.0 : (tip - base).norm() / plan.scale;
+}
+
 void tailwag_pose(const BodyPlan& plan, const MotionParams& m, double s, double u, Pose& p) {
   const double th0 = kTau * (m.cycles * s + m.phase);
+  // A long balancing tail (the biped's) swings through a smaller angle, so its tip travels no
+  // farther than a dog's does.
+  const double reach = std::min(1.0, 0.3 / std::max(tail_length(plan), 1e-6));
   for (size_t b = 0; b < plan.bones.size(); ++b) {
     const Bone& bone = plan.bones[b];
     Eigen::Vector3d& a = p.angles[b];
     switch (bone.role) {
       case Role::Tail:
-        a.x() = m.amplitude * 0.42 * std::sin(th0 - 0.7 * bone.chain);
+        a.x() = m.amplitude * 0.42 * reach * std::sin(th0 - 0.7 * bone.chain);
         if (bone.chain == 0) a.y() = -0.3;  // tail up while wagging
         break;
       case Role::Root: a.x() = -0.05 * std::sin(th0); break;
@@ -200,7 +215,7 @@ MotionParams draw_motion(const std::string& kind, const BodyPlan& plan, Rng& g) 
   m.kind = kind;
   m.phase = g.uniform();
   m.amplitude = g.uniform(0.85, 1.15);
-  m.side = g.sign();
+  m.side = g.uniform() < 0.5 ? -1.0 : 1.0;
   m.delay = g.uniform(-0.05, 0.05);
   if (kind == "walk") m.cycles = g.uniform(0.9, 1.4);
   else if (kind == "trot" || kind == "gallop") m.cycles = g.uniform(1.4, 2.1);

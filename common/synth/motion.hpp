@@ -8,7 +8,7 @@
 
 #include "common/io/mesh.hpp"
 #include "common/synth/body_plan.hpp"
-#include "common/synth/rng.hpp"
+#include "common/io/random.hpp"
 #include "common/synth/skin.hpp"
 
 namespace dnf::synth {

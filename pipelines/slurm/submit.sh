@@ -47,18 +47,38 @@ submit() {
   local stage=$1 deps=$2
   shift 2
   local cpus="DNF_CPUS_$stage" mem="DNF_MEM_$stage" time="DNF_TIME_$stage" gpus="DNF_GPUS_$stage"
-  local args=(--parsable --chdir="$root" --job-name="dnf-$stage" --cpus-per-task="${!cpus}" --mem="${!mem}"
-              --time="${!time}")
+  local tasks="DNF_TASKS_$stage"
+  local n=${!tasks:-1}
+  local args=(--parsable --chdir="$root" --job-name="dnf-$stage" --cpus-per-task="${!cpus}" --time="${!time}")
   [ -n "$DNF_PARTITION" ] && args+=(--partition="$DNF_PARTITION")
-  [ "${!gpus}" != 0 ] && args+=(--gres="gpu:${!gpus}")
+  if [ "$n" -gt 1 ]; then
+    args+=(--ntasks="$n" --mem-per-cpu="$(mem_per_cpu "${!mem}" "${!cpus}")")
+    [ "${!gpus}" != 0 ] && args+=(--gpus-per-task="${!gpus}")
+  else
+    args+=(--mem="${!mem}")
+    [ "${!gpus}" != 0 ] && args+=(--gres="gpu:${!gpus}")
+  fi
   [ -n "$deps" ] && args+=(--dependency="afterok:$deps" --kill-on-invalid-dep=yes)
   sbatch "${args[@]}" "$@"
+}
+# The memory of one task spread over its CPUs ("8G" over 2 -> "4096M").
+mem_per_cpu() {
+  local m=$1 c=$2 mb
+  case "$m" in
+    *G) mb=$((${m%G} * 1024)) ;;
+    *M) mb=${m%M} ;;
+    *) mb=$m ;;
+  esac
+  echo "$((mb / c))M"
 }
 make_job() {  # make_job STAGE DEPS TARGET...
   local stage=$1 deps=$2
   shift 2
+  local tasks="DNF_TASKS_$stage" launch=""
+  # Several tasks: make runs once, its training commands run as srun's ranks.
+  [ "${!tasks:-1}" -gt 1 ] && launch="LAUNCH=srun --kill-on-bad-exit=1 --ntasks=${!tasks}"
   submit "$stage" "$deps" --output="$logs/$stage-%j.out" \
-    --wrap "make --no-print-directory $quoted $(printf '%q ' "$@")"
+    --wrap "make --no-print-directory $quoted $(printf '%q ' "$@") ${launch:+$(printf '%q' "$launch")}"
 }
 
 samples=$(submit samples "" --array="0-$((count - 1))" --output="$logs/samples-%A_%a.out" \

@@ -1,90 +1,9 @@
-// anim-info: what is inside a mesh, mesh-sequence or any dnf4d HDF5 file.
-#include <cmath>
-#include <cstdio>
+// anim-info: what is inside a mesh, mesh-sequence or any dnf4d HDF5 file (the work is in
+// common/geometry/describe.cpp).
 #include <iostream>
-#include <limits>
 
 #include "common/cli/program.hpp"
-#include "common/geometry/topology.hpp"
-#include "common/io/atomic_file.hpp"
-#include "common/io/h5.hpp"
-#include "common/io/mesh_io.hpp"
-
-namespace {
-
-using nlohmann::json;
-
-json bounding_boxes(const dnf::MeshSequence& s) {
-  json boxes = json::array();
-  for (int64_t f = 0; f < s.num_frames; ++f) {
-    std::array<double, 3> lo, hi;
-    lo.fill(std::numeric_limits<double>::infinity());
-    hi.fill(-std::numeric_limits<double>::infinity());
-    const float* p = s.frame(f);
-    for (int64_t v = 0; v < s.num_vertices; ++v)
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min<double>(lo[k], p[3 * v + k]);
-        hi[k] = std::max<double>(hi[k], p[3 * v + k]);
-      }
-    boxes.push_back({{"min", lo}, {"max", hi}});
-  }
-  return boxes;
-}
-
-json root_attributes(const dnf::h5::Reader& r) {
-  json a = json::object();
-  for (const char* key : {"format", "format_version", "producer", "command", "seed"})
-    if (r.has_attr("", key)) a[key] = r.attr("", key);
-  if (r.has_attr("", "config")) a["config"] = r.config();
-  return a;
-}
-
-json describe_datasets(const dnf::h5::Reader& r) {
-  json d = json::object();
-  for (const auto& name : r.datasets()) d[name] = {{"dtype", r.dtype(name)}, {"shape", r.shape(name)}};
-  return d;
-}
-
-std::string vec3(const json& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "(%.4g, %.4g, %.4g)", v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-  return buf;
-}
-
-void print_text(const json& j) {
-  std::cout << "file:       " << j["file"].get<std::string>() << "\n";
-  std::cout << "format:     " << j["format"].get<std::string>() << "\n";
-  if (j.contains("frames")) {
-    std::cout << "frames:     " << j["frames"] << "\n";
-    std::cout << "vertices:   " << j["vertices"] << "\n";
-    std::cout << "triangles:  " << j["triangles"] << "\n";
-    const auto& t = j["topology"];
-    std::cout << "frame 0:    " << (t["closed"].get<bool>() ? "closed" : "open") << ", "
-              << (t["manifold"].get<bool>() ? "manifold" : "non-manifold") << ", "
-              << (t["oriented"].get<bool>() ? "consistently oriented" : "inconsistently oriented") << ", "
-              << t["components"] << (t["components"] == 1 ? " component" : " components") << ", euler "
-              << t["euler"] << "\n";
-    if (!t["closed"].get<bool>() || !t["manifold"].get<bool>())
-      std::cout << "            boundary edges " << t["boundary_edges"] << ", non-manifold edges "
-                << t["nonmanifold_edges"] << ", non-manifold vertices " << t["nonmanifold_vertices"]
-                << ", degenerate faces " << t["degenerate_faces"] << "\n";
-    std::cout << "bounding box per frame:\n";
-    for (size_t f = 0; f < j["bbox"].size(); ++f)
-      std::cout << "  " << f << ": " << vec3(j["bbox"][f]["min"]) << " .. " << vec3(j["bbox"][f]["max"]) << "\n";
-  }
-  if (j.contains("datasets")) {
-    std::cout << "datasets:\n";
-    for (const auto& [name, d] : j["datasets"].items())
-      std::cout << "  " << name << ": " << d["dtype"].get<std::string>() << " " << d["shape"].dump() << "\n";
-  }
-  if (j.contains("attributes") && !j["attributes"].empty()) {
-    std::cout << "attributes:\n";
-    for (const auto& [k, v] : j["attributes"].items())
-      std::cout << "  " << k << ": " << (v.is_string() ? v.get<std::string>() : v.dump()) << "\n";
-  }
-}
-
-}  // namespace
+#include "common/geometry/describe.hpp"
 
 int main(int argc, char** argv) {
   dnf::cli::Program prog("anim-info", "Summarise a mesh, mesh sequence or dnf4d HDF5 file.",
@@ -95,54 +14,9 @@ int main(int argc, char** argv) {
   prog.app().add_option("input", input, "File to describe ('-' reads stdin)")->required();
   prog.app().add_flag("--json", as_json, "Print JSON for machines");
   return prog.run(argc, argv, [&] {
-    const std::string where = input == "-" ? "<stdin>" : input;
-    const std::vector<char> bytes = dnf::io::read_all(input);
-    json j = {{"file", where}};
-    dnf::MeshSequence seq;
-    bool is_sequence = true;
-    if (dnf::io::is_hdf5_bytes(bytes)) {
-      dnf::h5::Reader r(bytes, where);
-      j["format"] = r.format().empty() ? "hdf5" : r.format();
-      j["root_attributes"] = root_attributes(r);
-      j["datasets"] = describe_datasets(r);
-      if (r.format() == dnf::io::kMeshSequenceFormat) seq = dnf::io::read_sequence_h5(r);
-      else is_sequence = false;
-    } else {
-      const std::string ext = dnf::io::lowercase_extension(input);
-      dnf::Mesh m;
-      if (ext == ".obj" || ext == ".ply" || ext == ".off") {
-        m = ext == ".obj" ? dnf::io::parse_obj(bytes, where)
-                          : ext == ".ply" ? dnf::io::parse_ply(bytes, where) : dnf::io::parse_off(bytes, where);
-        seq = dnf::MeshSequence::from_meshes({m});
-        j["format"] = ext.substr(1);
-      } else {
-        seq = dnf::io::parse_anime(bytes, where);
-        j["format"] = "anime";
-      }
-    }
-    if (is_sequence) {
-      j["frames"] = seq.num_frames;
-      j["vertices"] = seq.num_vertices;
-      j["triangles"] = seq.num_faces();
-      const auto t = dnf::geometry::analyze(seq.faces, seq.num_vertices);
-      j["topology"] = {{"closed", t.closed()},
-                       {"manifold", t.manifold()},
-                       {"oriented", t.oriented()},
-                       {"components", t.components},
-                       {"euler", t.euler()},
-                       {"edges", t.edges},
-                       {"boundary_edges", t.boundary_edges},
-                       {"nonmanifold_edges", t.nonmanifold_edges},
-                       {"nonmanifold_vertices", t.nonmanifold_vertices},
-                       {"misoriented_edges", t.misoriented_edges},
-                       {"degenerate_faces", t.degenerate_faces},
-                       {"unreferenced_vertices", t.unreferenced_vertices}};
-      j["bbox"] = bounding_boxes(seq);
-      j["attributes"] = seq.attrs;
-    } else {
-      j["attributes"] = j["root_attributes"];
-    }
-    if (as_json) std::cout << j.dump(2) << "\n";
-    else print_text(j);
+    const nlohmann::json j = dnf::geometry::describe_file(input);
+    // Attributes are whatever a file holds: bytes that are not UTF-8 are replaced, not fatal.
+    if (as_json) std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+    else dnf::geometry::print_description(j, std::cout);
   });
 }

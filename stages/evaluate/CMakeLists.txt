@@ -1,1 +1,1 @@
-dnf_program(evaluate DEPS dnf_metrics)
+dnf_program(evaluate DEPS dnf_metrics dnf_formats)

@@ -1,1 +1,1 @@
-dnf_program(extract DEPS dnf_meshing dnf_dictionary dnf_nn)
+dnf_program(extract DEPS dnf_dictionary)

@@ -7,7 +7,7 @@
 int main(int argc, char** argv) {
   dnf::cli::Program prog(
       "fit-motion",
-      "Fit the motion auto-decoder: one shared deformation network and a code per sequence and frame (SPEC 3).",
+      "Fit the motion auto-decoder: one shared deformation network and a code per sequence and frame (docs/stages.md, fit-motion).",
       "MOTION-SAMPLES...: dnf.motion-samples .h5 files (mesh-sample); --shape-field: dnf.shape-field .h5 "
       "(fit-shape) holding the shape codes of the same sequences",
       "a dnf.motion-field .h5 (network weights per layer, codes [I, F, L], shape_codes, names, per-epoch loss)",
@@ -24,28 +24,11 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  dnf::nn::add_scale_options(prog, job.scale);
   prog.app().add_flag("--codes-only", job.codes_only,
                       "Fit only motion codes for these sequences against the frozen network of --field");
   prog.app().add_option("--field", job.field, "Trained motion field (for --codes-only)")->type_name("PATH");
-  dnf::cli::PresetOptions opts(prog.app(), "motion_field");
-  for (const auto& [key, help] : std::vector<std::pair<std::string, std::string>>{
-           {"code_dim", "Motion code size L (per frame)"},
-           {"width", "Hidden layer width"},
-           {"depth", "Hidden layers (depth + 1 linear layers)"},
-           {"skip_layer", "Layer whose input is [h, codes, encoding]"},
-           {"frequencies", "Positional-encoding frequencies F (3 + 6F values)"},
-           {"epochs", "Training epochs"},
-           {"batch_sequences", "Sequences per step (all their frames)"},
-           {"points_per_sequence", "Correspondence points per sequence per step (same in every frame)"},
-           {"lr_decoder", "Adam learning rate of the network"},
-           {"lr_codes", "Adam learning rate of the codes"},
-           {"lr_interval", "Epochs between learning-rate reductions"},
-           {"lr_factor", "Learning-rate reduction factor"},
-           {"loss", "Position loss: l1 or mse"},
-           {"code_reg", "Code regularisation weight"},
-           {"code_reg_ramp", "Epochs over which the code regularisation ramps in"},
-           {"precision", "Hidden-layer products: fp32, bf16 or auto (bf16 where the CPU has native bf16)"}})
-    opts.add(key, help);
+  dnf::cli::PresetOptions opts(prog, "motion_field", dnf::nn::field_keys("motion"));
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::nn::FitSettings::from_json(config, "preset " + opts.preset_name() + ": motion_field");

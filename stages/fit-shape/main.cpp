@@ -5,7 +5,7 @@
 
 int main(int argc, char** argv) {
   dnf::cli::Program prog(
-      "fit-shape", "Fit the shape auto-decoder: one shared SDF network and a code per sequence (SPEC 2).",
+      "fit-shape", "Fit the shape auto-decoder: one shared SDF network and a code per sequence (docs/stages.md, fit-shape).",
       "SDF-SAMPLES...: dnf.sdf-samples .h5 files (sdf-bake), one per sequence",
       "a dnf.shape-field .h5 (network weights per layer, codes [I, L], names, per-epoch loss)",
       "fit-shape --preset demo work/sdf/*.h5 -o work/shape-field.h5");
@@ -17,28 +17,11 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  dnf::nn::add_scale_options(prog, job.scale);
   prog.app().add_flag("--codes-only", job.codes_only,
                       "Fit only codes for these sequences against the frozen network of --field");
   prog.app().add_option("--field", job.field, "Trained shape field (for --codes-only)")->type_name("PATH");
-  dnf::cli::PresetOptions opts(prog.app(), "shape_field");
-  for (const auto& [key, help] : std::vector<std::pair<std::string, std::string>>{
-           {"code_dim", "Shape code size L"},
-           {"width", "Hidden layer width"},
-           {"depth", "Hidden layers (depth + 1 linear layers)"},
-           {"skip_layer", "Layer whose input is [h, codes, encoding]"},
-           {"frequencies", "Positional-encoding frequencies F (3 + 6F values)"},
-           {"epochs", "Training epochs"},
-           {"batch_sequences", "Sequences per step"},
-           {"points_per_sequence", "SDF samples per sequence per step"},
-           {"lr_decoder", "Adam learning rate of the network"},
-           {"lr_codes", "Adam learning rate of the codes"},
-           {"lr_interval", "Epochs between learning-rate reductions"},
-           {"lr_factor", "Learning-rate reduction factor"},
-           {"clamp", "SDF clamp of the L1 loss"},
-           {"code_reg", "Code regularisation weight"},
-           {"code_reg_ramp", "Epochs over which the code regularisation ramps in"},
-           {"precision", "Hidden-layer products: fp32, bf16 or auto (bf16 where the CPU has native bf16)"}})
-    opts.add(key, help);
+  dnf::cli::PresetOptions opts(prog, "shape_field", dnf::nn::field_keys("shape"));
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::nn::FitSettings::from_json(config, "preset " + opts.preset_name() + ": shape_field");

@@ -1,8 +1,9 @@
-// mesh-sample: correspondence samples of a mesh sequence for the motion field (SPEC.md section 1).
+// mesh-sample: correspondence samples of a mesh sequence for the motion field (docs/formats.md, training samples).
 #include <string>
 
 #include "common/cli/preset.hpp"
 #include "common/cli/program.hpp"
+#include "common/formats/samples.hpp"
 #include "common/geometry/motion_samples.hpp"
 #include "common/geometry/normalize.hpp"
 #include "common/io/atomic_file.hpp"
@@ -26,17 +27,15 @@ int main(int argc, char** argv) {
   prog.app()
       .add_option("--mesh-out", mesh_out, "Also write the normalised, frame-selected sequence here (dnf.mesh-sequence)")
       ->type_name("PATH");
-  prog.app().add_option("--frame-stride", stride, "Keep every n-th input frame")->capture_default_str();
+  prog.app()
+      .add_option("--frame-stride", stride, "Keep every n-th input frame")
+      ->check(CLI::Range(int64_t(1), int64_t(100000)))
+      ->capture_default_str();
   prog.app().add_flag("--pad", pad, "Pad a sequence shorter than --frames by repeating its last frame");
   prog.add_force();
   prog.add_seed();
   prog.add_threads();
-  dnf::cli::PresetOptions opts(prog.app(), "mesh_sample");
-  opts.add("points", "Number of samples on frame 0");
-  opts.add("offset_dist", "Normal offsets of the off-surface half: gaussian or uniform");
-  opts.add("offset_sigma", "Gaussian standard deviation, or half-width of the uniform offsets");
-  opts.add("surface_fraction", "Fraction of samples exactly on the surface (offset 0)");
-  opts.add_from("", "frames", "Frames to keep, from frame 0 (0 = all)");
+  dnf::cli::PresetOptions opts(prog, "mesh_sample", geo::mesh_sample_keys());
   return prog.run(argc, argv, [&] {
     const auto& common = prog.common();
     if (mesh_out == "-" && common.output == "-")
@@ -44,15 +43,13 @@ int main(int argc, char** argv) {
     json config = opts.resolve();
     config["frame_stride"] = stride;
     config["pad"] = pad;
-    const std::string where = "preset " + opts.preset_name();
     geo::SurfaceSampling sampling;
-    sampling.count = dnf::cli::require(config, "points", where).get<int64_t>();
-    sampling.distribution = geo::parse_offset_distribution(dnf::cli::require(config, "offset_dist", where).get<std::string>());
-    sampling.sigma = dnf::cli::require(config, "offset_sigma", where).get<double>();
-    sampling.surface_fraction = config.value("surface_fraction", 0.5);
-    if (sampling.count <= 0) throw dnf::UsageError("--points must be positive");
+    sampling.count = config["points"];
+    sampling.distribution = geo::parse_offset_distribution(config["offset_dist"]);
+    sampling.sigma = config["offset_sigma"];
+    sampling.surface_fraction = config["surface_fraction"];
     geo::FrameSelection sel;
-    sel.count = dnf::cli::require(config, "frames", where).get<int64_t>();
+    sel.count = config["frames"];
     sel.stride = stride;
     sel.pad = pad;
     // Refuse existing outputs before any work.
@@ -66,11 +63,15 @@ int main(int argc, char** argv) {
                    std::to_string(prep.sequence.num_faces()) + " triangles)");
     const geo::MotionSamples samples = geo::sample_motion(prep.sequence, sampling, common.seed, where_in);
 
-    dnf::h5::Writer w(common.output, prog.provenance(geo::kMotionSamplesFormat, config), common.force);
-    geo::write_motion_samples(w, samples, prep.name, prep.normalization, prep.source_frames);
-    if (!mesh_out.empty())
+    dnf::h5::Writer w(common.output, prog.provenance("", config), common.force);
+    dnf::formats::write_motion_samples(w, {prep.name, prep.normalization, prep.source_frames, samples});
+    w.commit();
+    if (!mesh_out.empty()) {
+      // Both outputs or neither.
+      dnf::io::RemoveUnlessKept samples_written(common.output);
       dnf::io::write_sequence(mesh_out, prep.sequence, prog.provenance(dnf::io::kMeshSequenceFormat, config),
                               common.force);
-    w.commit();
+      samples_written.keep();
+    }
   });
 }

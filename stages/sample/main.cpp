@@ -8,7 +8,7 @@
 
 int main(int argc, char** argv) {
   dnf::cli::Program prog(
-      "sample", "Sample 4D features: shapes by DDIM, then motions by sliding-window out-painting (SPEC 6).",
+      "sample", "Sample 4D features: shapes by DDIM, then motions by sliding-window out-painting (supplement sec. 1.3).",
       "--shape-prior: a dnf.shape-prior (train-shape); --motion-prior: a dnf.motion-prior (train-motion); "
       "optionally --shapes: a dnf.shape-dict whose shapes to animate",
       "a dnf.generated .h5: shape_features [N, Ds], motion_features [N, T, Dm], names",
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   prog.app().add_option("--batch", job.batch, "Sequences denoised together")->capture_default_str();
   prog.app()
       .add_option("--context-mode", job.context_mode,
-                  "Out-painting context: renoise (SPEC 6: noised to each step), clean (priors trained with "
+                  "Out-painting context: renoise (supplement sec. 1.3: noised to each step), clean (priors trained with "
                   "--context-training), auto (clean when the prior allows it)")
       ->capture_default_str();
   prog.add_output("Generated features to write");
@@ -35,16 +35,12 @@ int main(int argc, char** argv) {
   prog.add_seed(1);
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
-  dnf::cli::PresetOptions opts(prog.app(), "sample");
-  opts.add("steps", "DDIM steps (a strided subset of the prior's diffusion steps)");
-  opts.add("context", "Out-painting context frames c (each pass adds window - c frames)");
-  opts.add_from("", "frames", "Frames per generated sequence T");
+  dnf::cli::PresetOptions opts(prog, "sample", dnf::diffusion::sample_keys());
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
-    const std::string where = "preset " + opts.preset_name();
-    job.steps = dnf::cli::require(config, "steps", where + ": sample").get<int64_t>();
-    job.context = dnf::cli::require(config, "context", where + ": sample").get<int64_t>();
-    job.frames = dnf::cli::require(config, "frames", where).get<int64_t>();
+    job.steps = config["steps"];
+    job.context = config["context"];
+    job.frames = config["frames"];
     std::stringstream ss(names);
     for (std::string n; std::getline(ss, n, ',');)
       if (!n.empty()) job.names.push_back(n);

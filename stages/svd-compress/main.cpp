@@ -1,4 +1,4 @@
-// svd-compress: the SVD dictionary of a trained field, fine-tuned per instance (SPEC 4); writes
+// svd-compress: the SVD dictionary of a trained field, fine-tuned per instance (supplement sec. 1.1; docs/formats.md, dictionaries); writes
 // the features the diffusion models learn.
 #include <cstdio>
 
@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   dnf::cli::Program prog(
       "svd-compress",
       "Factorise every layer of a trained shape or motion field by SVD (k components + a shared residual of "
-      "rank r) and fine-tune per-instance coefficients (SPEC 4).",
+      "rank r) and fine-tune per-instance coefficients (supplement sec. 1.1; docs/formats.md, dictionaries).",
       "--field: a dnf.shape-field or dnf.motion-field (fit-shape / fit-motion); SAMPLES...: the dnf.sdf-samples "
       "(shape) or dnf.motion-samples (motion) files of the field's sequences",
       "a dnf.shape-dict or dnf.motion-dict .h5: dictionary layers, features [I, D] or [I, F, D] with their "
@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
+  dnf::nn::add_scale_options(prog, job.scale);
   std::string path = "auto", report;
   prog.app().add_option("--report", report, "Also write the run's report as JSON (quality, energy, token layout, speed)")
       ->type_name("PATH");
@@ -33,39 +34,12 @@ int main(int argc, char** argv) {
       .add_option("--path", path, "Layer evaluation in training: auto (by points per instance), factorised, composed")
       ->check(CLI::IsMember({"auto", "factorised", "composed"}))
       ->capture_default_str();
-  // The section (shape_dict or motion_dict) follows the field's kind, known only after parsing:
-  // overrides are declared on shape_dict and carried over to motion_dict when given.
-  dnf::cli::PresetOptions opts(prog.app(), "shape_dict");
-  const std::vector<std::pair<std::string, std::string>> keys = {
-      {"k", "SVD components kept per layer (k_l = min(k, out, in))"},
-      {"r", "Rank of the shared residual"},
-      {"epochs", "Fine-tuning epochs"},
-      {"lr", "Adam learning rate"},
-      {"lr_interval", "Epochs between learning-rate reductions"},
-      {"lr_factor", "Learning-rate reduction factor"},
-      {"residual_init_std", "Standard deviation of the residual factors' initialisation (0: zero residual)"},
-      {"batch_instances", "Instances per step (shape: sequences; motion: sequence-frames)"},
-      {"points_per_instance", "Samples per instance per step"},
-      {"clamp", "Shape: SDF clamp of the L1 loss (the loss is divided by it)"}};
-  for (const auto& [key, help] : keys) opts.add(key, help);
-  opts.add_from("motion_dict", "loss", "Motion: l1 or mse");
+  // The section (shape_dict or motion_dict) follows the field's kind, known after parsing.
+  dnf::cli::PresetOptions opts(prog, "shape_dict|motion_dict", dnf::dictionary::compress_keys());
   return prog.run(argc, argv, [&] {
     const std::string kind = dnf::dictionary::field_kind(job.field);
     const std::string section = kind + "_dict";
-    nlohmann::json config;
-    if (kind == "shape") {
-      config = opts.resolve();
-    } else {
-      const nlohmann::json all = opts.resolve_all();
-      config = all.contains(section) ? all[section] : nlohmann::json::object();
-      config["preset"] = all.value("name", opts.preset_name());
-      for (const auto& kv : keys) {
-        std::string flag = "--" + kv.first;
-        for (char& c : flag)
-          if (c == '_') c = '-';
-        if (prog.app().get_option(flag)->count() > 0) config[kv.first] = all["shape_dict"][kv.first];
-      }
-    }
+    nlohmann::json config = opts.resolve(section);
     const std::string where = "preset " + opts.preset_name() + ": " + section;
     job.settings = dnf::dictionary::CompressSettings::from_json(config, kind, where);
     job.path = path == "factorised" ? dnf::dictionary::EvalPath::kFactorised

@@ -1,8 +1,5 @@
 // synth-animals: a seeded, DeformingThings4D-like data set of animated animals (.anime files
 // and manifest.tsv), for the demo, the tests and anyone without the real data.
-#include <sys/stat.h>
-
-#include <filesystem>
 #include <sstream>
 
 #include "common/cli/program.hpp"
@@ -34,19 +31,25 @@ int main(int argc, char** argv) {
   dnf::synth::DatasetOptions opt;
   std::string out_dir, plans, motion_list, format = "anime";
   auto& app = prog.app();
-  app.add_option("--out", out_dir, "Output folder (created if missing)")->required();
+  app.add_option("--out", out_dir, "Output folder (written whole at the end; an existing one needs --force)")->required();
   app.add_option("--identities", opt.identities, "Number of animals (identity i gets body plan i mod #plans)")
+      ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   app.add_option("--motions", opt.motions,
                  "Motions per animal: the first N of walk, idle, jump, trot, tailwag, gallop")
+      ->check(CLI::Range(1, 6))
       ->capture_default_str();
-  app.add_option("--frames", opt.frames, "Frames per sequence")->capture_default_str();
+  app.add_option("--frames", opt.frames, "Frames per sequence")->check(CLI::Range(1, 100000))->capture_default_str();
   app.add_option("--body-plans", plans, "Comma-separated plans to cycle through (default: dog,horse,biped,dachshund,snake,bear)");
   app.add_option("--motion-list", motion_list, "Comma-separated motions instead of the first --motions");
-  app.add_option("--vertices", opt.target_vertices, "Target vertex count of each mesh")->capture_default_str();
+  app.add_option("--vertices", opt.target_vertices, "Target vertex count of each mesh")
+      ->check(CLI::Range(int64_t(100), int64_t(10000000)))
+      ->capture_default_str();
   app.add_option("--test-fraction", opt.test_fraction, "Share of sequences held out as test (whole sequences)")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_option("--holdout-identities", opt.holdout_identities, "Identities whose every sequence is test")
+      ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   app.add_option("--format", format, "Sequence file format: anime or h5")->capture_default_str()->check(
       CLI::IsMember({"anime", "h5"}));
@@ -59,29 +62,24 @@ int main(int argc, char** argv) {
     opt.motion_list = split_list(motion_list);
     opt.extension = format == "h5" ? ".h5" : ".anime";
     if (!opt.motion_list.empty()) opt.motions = static_cast<int>(opt.motion_list.size());
-    const bool force = prog.common().force;
-    std::error_code ec;
-    std::filesystem::create_directories(out_dir, ec);
-    if (ec || !std::filesystem::is_directory(out_dir))
-      throw dnf::Failure("cannot create output folder (" + out_dir + ")");
-    // Refuse before the work when outputs exist (the writers check again).
-    dnf::io::check_output_path(out_dir + "/manifest.tsv", force);
+    // The whole folder at the end, or nothing (refused up front when it exists without --force).
+    dnf::io::OutputFolder folder(out_dir, prog.common().force);
     if (opt.motions == 1 && opt.test_fraction > 0 && opt.holdout_identities == 0)
       dnf::cli::warn("with one motion per identity no sequence can be held out; every sequence is train "
                      "(use --holdout-identities for a test set)");
     const double t0 = dnf::cli::now_seconds();
     std::vector<dnf::synth::Identity> ids;
     const auto items = dnf::synth::make_dataset(opt, &ids);
-    for (const auto& it : items) dnf::io::check_output_path(out_dir + "/" + it.file, force);
     const nlohmann::json config = {{"identities", opt.identities}, {"motions", opt.motions}, {"frames", opt.frames},
                                    {"body_plans", plans}, {"motion_list", motion_list},
                                    {"vertices", opt.target_vertices}, {"test_fraction", opt.test_fraction},
                                    {"holdout_identities", opt.holdout_identities}, {"format", format}};
     for (const auto& it : items)
-      dnf::io::write_sequence(out_dir + "/" + it.file, it.sequence,
-                              prog.provenance(dnf::io::kMeshSequenceFormat, config), force);
+      dnf::io::write_sequence(folder.file(it.file), it.sequence, prog.provenance(dnf::io::kMeshSequenceFormat, config),
+                              true);
     const std::string manifest = dnf::synth::manifest_tsv(items);
-    dnf::io::write_all(out_dir + "/manifest.tsv", std::vector<char>(manifest.begin(), manifest.end()), force);
+    dnf::io::write_all(folder.file("manifest.tsv"), std::vector<char>(manifest.begin(), manifest.end()), true);
+    folder.commit();
     for (const auto& id : ids) {
       const auto t = dnf::geometry::analyze(id.rest);
       dnf::cli::info(id.name + ": " + id.plan.kind + ", " + std::to_string(id.rest.num_vertices()) + " vertices, " +

@@ -1,4 +1,4 @@
-// train-motion: the motion diffusion transformer (SPEC 5) on windows of motion-dictionary
+// train-motion: the motion diffusion transformer (supplement sec. 1.2-1.3) on windows of motion-dictionary
 // features, conditioned on each sequence's shape feature.
 #include <cstdio>
 
@@ -6,31 +6,9 @@
 #include "common/cli/program.hpp"
 #include "common/diffusion/train.hpp"
 
-namespace {
-const std::vector<std::pair<std::string, std::string>> kMotionKeys = {
-    {"width", "Transformer width"},
-    {"blocks", "Transformer blocks"},
-    {"heads", "Attention heads"},
-    {"timesteps", "Diffusion steps T"},
-    {"beta_start", "First beta of the linear schedule"},
-    {"beta_end", "Last beta of the linear schedule"},
-    {"epochs", "Training epochs"},
-    {"batch", "Windows per optimiser step"},
-    {"lr", "AdamW learning rate"},
-    {"weight_decay", "AdamW weight decay"},
-    {"lr_decay", "Learning-rate factor applied every lr-decay-every epochs"},
-    {"lr_decay_every", "Epochs between learning-rate decays"},
-    {"window", "Frames per training window W"},
-    {"condition", "Shape condition: tokens (cross-attend to the shape feature's tokens) or latent (the shape code, as the reference)"},
-    {"reverse", "Also train on every window in reversed frame order: true|false"},
-    {"jitter_max_step", "Condition jitter: noise the shape condition to a step drawn from [0, J] (0 = off)"},
-    {"context_training", "Fraction of windows trained with their first 1..W-1 frames clean, so sample can continue a clean context (0 = the reference)"},
-    {"standardize", "Standardise every feature dimension (statistics stored in the prior): true|false"}};
-}  // namespace
-
 int main(int argc, char** argv) {
   dnf::cli::Program prog(
-      "train-motion", "Train the motion diffusion transformer on windows of motion-dictionary features (SPEC 5).",
+      "train-motion", "Train the motion diffusion transformer on windows of motion-dictionary features (supplement sec. 1.2-1.3).",
       "MOTION-DICT: a dnf.motion-dict .h5 with features [I, F, Dm]; --shape: the dnf.shape-dict of the same sequences",
       "a dnf.motion-prior .h5 (transformer weights under model/, config, loss curve)",
       "train-motion --preset demo work/motion-dict.h5 --shape work/shape-dict.h5 -o work/motion-prior.h5");
@@ -45,8 +23,8 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
-  dnf::cli::PresetOptions opts(prog.app(), "motion_diffusion");
-  for (const auto& [k, h] : kMotionKeys) opts.add(k, h);
+  dnf::nn::add_scale_options(prog, job.scale);
+  dnf::cli::PresetOptions opts(prog, "motion_diffusion", dnf::diffusion::diffusion_keys(true));
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::diffusion::TrainSettings::from_json(config, true, "preset " + opts.preset_name() + ": motion_diffusion");

@@ -1,29 +1,12 @@
-// train-shape: the shape diffusion transformer (SPEC 5) on the features of a shape dictionary.
+// train-shape: the shape diffusion transformer (supplement sec. 1.2-1.3) on the features of a shape dictionary.
 #include <cstdio>
 
 #include "common/cli/preset.hpp"
 #include "common/cli/program.hpp"
 #include "common/diffusion/train.hpp"
 
-namespace {
-const std::vector<std::pair<std::string, std::string>> kShapeKeys = {
-    {"width", "Transformer width"},
-    {"blocks", "Transformer blocks"},
-    {"heads", "Attention heads"},
-    {"timesteps", "Diffusion steps T"},
-    {"beta_start", "First beta of the linear schedule"},
-    {"beta_end", "Last beta of the linear schedule"},
-    {"epochs", "Training epochs"},
-    {"batch", "Examples per optimiser step"},
-    {"lr", "AdamW learning rate"},
-    {"weight_decay", "AdamW weight decay"},
-    {"lr_decay", "Learning-rate factor applied every lr-decay-every epochs"},
-    {"lr_decay_every", "Epochs between learning-rate decays"},
-    {"standardize", "Standardise every feature dimension (statistics stored in the prior): true|false"}};
-}  // namespace
-
 int main(int argc, char** argv) {
-  dnf::cli::Program prog("train-shape", "Train the shape diffusion transformer on shape-dictionary features (SPEC 5).",
+  dnf::cli::Program prog("train-shape", "Train the shape diffusion transformer on shape-dictionary features (supplement sec. 1.2-1.3).",
                          "SHAPE-DICT: a dnf.shape-dict .h5 (svd-compress) with features [I, Ds] and token_layout",
                          "a dnf.shape-prior .h5 (transformer weights under model/, config, loss curve)",
                          "train-shape --preset demo work/shape-dict.h5 -o work/shape-prior.h5");
@@ -35,8 +18,8 @@ int main(int argc, char** argv) {
   prog.add_threads();
   dnf::nn::add_device_option(prog, job.device);
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
-  dnf::cli::PresetOptions opts(prog.app(), "shape_diffusion");
-  for (const auto& [k, h] : kShapeKeys) opts.add(k, h);
+  dnf::nn::add_scale_options(prog, job.scale);
+  dnf::cli::PresetOptions opts(prog, "shape_diffusion", dnf::diffusion::diffusion_keys(false));
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.settings = dnf::diffusion::TrainSettings::from_json(config, false, "preset " + opts.preset_name() + ": shape_diffusion");

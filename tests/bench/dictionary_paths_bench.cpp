@@ -31,16 +31,8 @@ FieldConfig config_of(const json& preset, const std::string& kind) {
   return FieldConfig::from_json(j, "bench");
 }
 
-// A random field of the right sizes (the speed does not depend on the values).
-FieldWeights random_field(const FieldConfig& c) {
-  FieldWeights f;
-  f.config = c;
-  for (const auto& s : layer_shapes(c)) {
-    f.weight.push_back(torch::randn({s.out, s.in}) / std::sqrt(double(s.in)));
-    f.bias.push_back(torch::zeros({s.out}));
-  }
-  return f;
-}
+// A field of the right sizes with torch's initialisation (the speed does not depend on the values).
+dnf::nn::FieldMLP random_field(const FieldConfig& c) { return dnf::nn::FieldMLP(c); }
 
 json measure(const std::string& preset_name, const std::string& kind, int64_t B, int64_t P, double budget) {
   const json preset = dnf::cli::load_preset(preset_name);
@@ -49,7 +41,7 @@ json measure(const std::string& preset_name, const std::string& kind, int64_t B,
   torch::manual_seed(1);
   DictionaryNetwork net(random_field(c), d["k"].get<int64_t>(), d["r"].get<int64_t>(), 1e-3);
   torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0).repeat({B, 1}).requires_grad_(true);
-  const torch::Tensor codes = torch::randn({B, c.code_total()});
+  const torch::Tensor codes = torch::randn({B, c.code_dim()});
   const torch::Tensor x = torch::rand({B, P, 3}) * 2 - 1;
   std::vector<torch::Tensor> params = net->parameters();
   params.push_back(coeffs);
@@ -57,7 +49,7 @@ json measure(const std::string& preset_name, const std::string& kind, int64_t B,
   json out = {{"preset", preset_name}, {"kind", kind}, {"width", c.width}, {"k", d["k"]}, {"r", d["r"]},
               {"instances_per_step", B}, {"points_per_instance", P},
               {"auto_path_at_preset_points",
-               choose_path(layer_shapes(c), net->ranks(), net->r(), d["points_per_instance"].get<int64_t>()) ==
+               choose_path(c.layer_shapes(), net->ranks(), net->r(), d["points_per_instance"].get<int64_t>()) ==
                        EvalPath::kComposed
                    ? "composed"
                    : "factorised"}};

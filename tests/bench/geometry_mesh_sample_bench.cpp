@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <tbb/info.h>
 
+#include "common/formats/samples.hpp"
 #include "common/geometry/motion_samples.hpp"
 #include "common/geometry/normalize.hpp"
 #include "common/io/mesh.hpp"
@@ -56,10 +57,8 @@ nlohmann::json run(const dnf::MeshSequence& input, int64_t points, int repeats) 
     const auto ms = geo::sample_motion(seq, opts, 1, "bench");
     const double t1 = now();
     const std::string path = "/tmp/dnf_mesh_sample_bench_" + std::to_string(points) + ".h5";
-    dnf::h5::Provenance prov;
-    prov.format = geo::kMotionSamplesFormat;
-    dnf::h5::Writer w(path, prov, true);
-    geo::write_motion_samples(w, ms, "bench", n, {});
+    dnf::h5::Writer w(path, dnf::h5::Provenance(), true);
+    dnf::formats::write_motion_samples(w, {"bench", n, {}, ms});
     w.commit();
     const double t2 = now();
     std::remove(path.c_str());

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli/program.hpp"
+#include "common/geometry/level_set.hpp"
 #include "common/meshing/sdf_grid.hpp"
 
 namespace {
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
       const double t0 = dnf::cli::now_seconds();
       const auto g = dnf::meshing::evaluate_sdf(field, opt);
       const double t1 = dnf::cli::now_seconds();
-      const auto m = dnf::meshing::mesh_level_set(*g.grid);
+      const auto m = dnf::geometry::mesh_level_set(*g.grid);
       const double t2 = dnf::cli::now_seconds();
       runs.push_back({{"resolution", r},
                       {"path", sparse ? "sparse" : "dense"},

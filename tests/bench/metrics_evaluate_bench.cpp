@@ -11,13 +11,14 @@
 #include <tbb/info.h>
 
 #include "common/cli/program.hpp"
+#include "common/io/random.hpp"
 #include "common/metrics/chamfer.hpp"
 #include "common/metrics/evaluate.hpp"
 
 namespace {
 // An icosahedron-free fixture: a box of 12 triangles, stretched per sequence and swaying per frame.
 dnf::MeshSequence sequence(int i, int frames, uint64_t salt) {
-  dnf::metrics::Rng r(salt * 1000 + i);
+  dnf::Rng r(salt * 1000 + i);
   const float sx = 0.5f + r.uniform(), sy = 0.3f + 0.5f * r.uniform(), sz = 0.2f + 0.4f * r.uniform();
   dnf::Mesh box;
   for (int v = 0; v < 8; ++v) box.vertices.push_back({(v & 1 ? sx : -sx), (v & 2 ? sy : -sy), (v & 4 ? sz : -sz)});

@@ -16,7 +16,7 @@ setup_file() {
 
 need_data() {
   command -v synth-animals >/dev/null && command -v sdf-bake >/dev/null && command -v mesh-sample >/dev/null ||
-    skip "synth-animals, sdf-bake or mesh-sample is not built"
+    fail "synth-animals, sdf-bake or mesh-sample is not built"
   D="$BATS_FILE_TMPDIR/data"
   [ -e "$D/shape.h5" ]
 }
@@ -87,7 +87,7 @@ dataset_shape() {
 
 @test "fit-motion output is read by svd-compress" {
   need_data
-  command -v svd-compress >/dev/null || skip "svd-compress is not built"
+  require_program svd-compress
   fit-motion "$D"/*.flow.h5 --shape-field "$D/shape.h5" -o motion.h5 --preset tiny --epochs 3 -q
   run svd-compress --field motion.h5 "$D"/*.flow.h5 -o dict.h5 --preset tiny
   [ "$status" -eq 0 ] || { echo "$output"; return 1; }

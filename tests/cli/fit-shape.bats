@@ -12,7 +12,7 @@ setup_file() {
 }
 
 need_data() {
-  command -v synth-animals >/dev/null && command -v sdf-bake >/dev/null || skip "synth-animals or sdf-bake is not built"
+  require_program synth-animals sdf-bake
   D="$BATS_FILE_TMPDIR/data"
   ls "$D"/*.sdf.h5 >/dev/null
 }
@@ -60,17 +60,17 @@ dataset_shape() {
 
 @test "fit-shape: SIGINT/SIGTERM write a checkpoint and exit 4; --resume finishes" {
   need_data
-  fit-shape "$D"/*.sdf.h5 -o t.h5 --preset tiny --epochs 100000 -q &
+  fit-shape "$D"/*.sdf.h5 -o t.h5 --preset tiny --epochs 100000 2>t.log &
   pid=$!
-  sleep 4
+  wait_for t.log "fit .*loss"
   kill -TERM $pid
   st=0
   wait $pid || st=$?
   [ "$st" -eq 4 ]
   [ -e t.h5.ckpt ]
-  fit-shape "$D"/*.sdf.h5 -o s.h5 --preset tiny --epochs 100000 -q &
+  fit-shape "$D"/*.sdf.h5 -o s.h5 --preset tiny --epochs 100000 2>s.log &
   pid=$!
-  sleep 4
+  wait_for s.log "fit .*loss"
   kill -INT $pid
   st=0
   wait $pid || st=$?
@@ -82,6 +82,50 @@ dataset_shape() {
   [ "$status" -eq 0 ] || { echo "$output"; return 1; }
   [ -e s.h5 ]
   [ ! -e s.h5.ckpt ]
+}
+
+@test "fit-shape: SIGTERM right at start-up also writes a checkpoint and exits 4" {
+  need_data
+  fit-shape "$D"/*.sdf.h5 -o u.h5 --preset tiny --epochs 100000 -q &
+  pid=$!
+  wait_for_signal_handler $pid
+  kill -TERM $pid
+  st=0
+  wait $pid || st=$?
+  [ "$st" -eq 4 ] || fail "exit $st"
+  [ -e u.h5.ckpt ]
+  [ ! -e u.h5 ]
+  run fit-shape "$D"/*.sdf.h5 -o u.h5 --preset tiny --epochs 2 --resume
+  [ "$status" -eq 0 ] || fail "$output"
+}
+
+@test "fit-shape: a damaged checkpoint is refused with exit 3" {
+  need_data
+  fit-shape "$D"/*.sdf.h5 -o c.h5 --preset tiny --epochs 100000 2>c.log &
+  pid=$!
+  wait_for c.log "fit .*loss"
+  kill -TERM $pid
+  wait $pid || true
+  [ -e c.h5.ckpt ]
+  # 64 bytes flipped in the middle.
+  python3 - c.h5.ckpt <<'PY'
+import sys
+p = sys.argv[1]
+b = bytearray(open(p, "rb").read())
+m = len(b) // 2
+for i in range(m, m + 64):
+    b[i] ^= 0xFF
+open(p, "wb").write(b)
+PY
+  run fit-shape "$D"/*.sdf.h5 -o c.h5 --preset tiny --epochs 100000 --resume
+  assert_error 3
+  [[ "$output" == *"checkpoint damaged"* ]]
+  [ ! -e c.h5 ]
+  # Truncated (a quota cut it short).
+  head -c 1000 c.h5.ckpt > t.ckpt && mv t.ckpt c.h5.ckpt
+  run fit-shape "$D"/*.sdf.h5 -o c.h5 --preset tiny --epochs 100000 --resume
+  assert_error 3
+  [[ "$output" == *"truncated"* ]]
 }
 
 @test "fit-shape: bad inputs exit 3 without output; existing output needs --force" {
@@ -96,6 +140,13 @@ dataset_shape() {
   run fit-shape "$1" -o out.h5 --preset tiny --epochs 1 --width 20
   assert_error 3
   [[ "$output" == *"must exceed"* ]]
+  run fit-shape "$1" -o out.h5 --preset tiny --epochs 0
+  assert_error 2
+  [[ "$output" == *"--epochs 0"*"[1, "* ]]
+  run fit-shape "$1" -o out.h5 --preset tiny --threads -1
+  assert_error 2
+  run fit-shape "$1" -o out.h5 --preset tiny --seed -1
+  assert_error 2
   [ ! -e out.h5 ]
   run fit-shape "$1" -o out.h5 --resume --preset tiny --epochs 1
   assert_error 3
@@ -109,7 +160,7 @@ dataset_shape() {
 
 @test "fit-shape output is read by svd-compress" {
   need_data
-  command -v svd-compress >/dev/null || skip "svd-compress is not built"
+  require_program svd-compress
   fit-shape "$D"/*.sdf.h5 -o shape.h5 --preset tiny --epochs 5 -q
   run svd-compress --field shape.h5 "$D"/*.sdf.h5 -o dict.h5 --preset tiny
   [ "$status" -eq 0 ] || { echo "$output"; return 1; }

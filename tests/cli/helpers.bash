@@ -26,3 +26,46 @@ assert_error() {
   [ "$status" -eq "$1" ] || { echo "expected exit $1, got $status: $output"; return 1; }
   [[ "$output" == *"error:"* ]] || { echo "no error line: $output"; return 1; }
 }
+
+# A failure with a message (bats 1.8 has no `fail`).
+fail() {
+  echo "$*" >&2
+  return 1
+}
+
+# Every named program must be built: a missing one fails the test (never a skip, which would
+# turn a broken build green).
+require_program() {
+  local p
+  for p in "$@"; do
+    command -v "$p" >/dev/null || fail "$p is not built (make build)"
+  done
+}
+
+# Skips only for a reason CI never has: tests/run-tests.sh fails the run on any other skip.
+skip_unless_root() {
+  [ "$(id -u)" = 0 ] || skip "needs root: $*"
+}
+
+# wait_for FILE PATTERN [SECONDS]: waits until FILE (a program's stderr) holds PATTERN, e.g. its
+# own progress line, so signals in tests come at a known point instead of after a fixed sleep.
+wait_for() {
+  local i
+  for ((i = 0; i < ${3:-120} * 10; i++)); do
+    grep -q -- "$2" "$1" 2>/dev/null && return 0
+    sleep 0.1
+  done
+  fail "no '$2' in $1 after ${3:-120} s"
+}
+
+# wait_for_signal_handler PID: waits until process PID catches SIGTERM (its handler is installed).
+wait_for_signal_handler() {
+  local i mask
+  for ((i = 0; i < 300; i++)); do
+    mask=$(awk '/^SigCgt:/ {print $2}' "/proc/$1/status" 2>/dev/null) || true
+    # SIGTERM is signal 15: bit 14 of the mask.
+    [ -n "$mask" ] && (( (16#$mask >> 14) & 1 )) && return 0
+    sleep 0.01
+  done
+  fail "process $1 never installed a SIGTERM handler"
+}

@@ -131,7 +131,7 @@ PY
 }
 
 @test "mesh-sample on a synth-animals sequence" {
-  command -v synth-animals >/dev/null || skip "synth-animals is not built"
+  require_program synth-animals
   run synth-animals --out data --identities 1 --motions 1 --frames 4 --seed 2 -q
   [ "$status" -eq 0 ]
   seq=$(ls data/*.anime | head -1)
@@ -143,7 +143,7 @@ PY
 }
 
 @test "mesh-sample on faerie.md2 imported by anim-import" {
-  command -v anim-import >/dev/null || skip "anim-import is not built"
+  require_program anim-import
   run bash -c "anim-import $ASSIMP_MODELS/MD2/faerie.md2 -o - | mesh-sample - -o m.h5 --frames 8 --points 500 -q"
   [ "$status" -eq 0 ]
   [ "$(anim-info --json m.h5 | python3 -c 'import json,sys; print(json.load(sys.stdin)["datasets"]["points"]["shape"])')" = "[8, 500, 3]" ]

@@ -24,13 +24,30 @@ setup_file() {
   n_train=$(awk -F'\t' 'NR > 1 && $6 == "train"' "$RUN/manifest.tsv" | wc -l)
   anim-info --json "$RUN/fields/shape-field.h5" >field.json
   [ "$(json_get field.json '["datasets"]["codes"]["shape"][0]')" -eq "$n_train" ]
+  # Every metric is there, finite and in its range (a broken evaluation must not pass).
   python3 - "$RUN/metrics.json" <<'PY'
-import json, sys
+import json, math, sys
 m = json.load(open(sys.argv[1]))
-flat = json.dumps(m)
-for key in ("mmd", "cov", "1nna"):
-    assert key in flat.lower().replace("-", "").replace("_", ""), key
+assert m["format"] == "dnf.metrics"
+for name in ("MMD-CD", "COV-CD", "1-NNA-CD"):
+    v = m[name]
+    assert isinstance(v, (int, float)) and math.isfinite(v), (name, v)
+assert m["MMD-CD"] >= 0, m["MMD-CD"]
+assert 0 <= m["COV-CD"] <= 1 and 0 <= m["1-NNA-CD"] <= 1, (m["COV-CD"], m["1-NNA-CD"])
+assert m["counts"]["generated"] == 2 and m["counts"]["reference"] >= 1, m["counts"]
 PY
+}
+
+@test "every file the pipeline wrote matches docs/formats.md (datasets and attributes)" {
+  files=$(find "$RUN" -name '*.h5' | sort)
+  [ "$(wc -l <<<"$files")" -ge 8 ]
+  run python3 "$DNF_ROOT/tests/cli/formats_doc.py" "$DNF_ROOT/docs/formats.md" $files
+  [ "$status" -eq 0 ] || fail "$output"
+  # The check fails for an undocumented dataset.
+  sed 's/| `loss` | float32 | \[epochs\] | mean step loss of each epoch |//' "$DNF_ROOT/docs/formats.md" >formats.md
+  run python3 "$DNF_ROOT/tests/cli/formats_doc.py" formats.md "$RUN/fields/shape-field.h5"
+  [ "$status" -eq 1 ]
+  [[ "$output" == *"dataset loss is not documented"* ]] || fail "$output"
 }
 
 @test "a second run has nothing to do" {

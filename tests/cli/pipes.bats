@@ -11,7 +11,7 @@ readme_pipes() {
 }
 
 @test "every README pipeline runs and produces valid output" {
-  [ -f "$ASSIMP_MODELS/MD2/faerie.md2" ] || skip "assimp-testmodels not installed"
+  [ -f "$ASSIMP_MODELS/MD2/faerie.md2" ] || fail "assimp-testmodels is not installed (make deps installs it)"
   while IFS= read -r line; do
     cmd=${line//build\/bin\//$DNF_BIN/}
     run bash -o pipefail -c "$cmd"

@@ -114,7 +114,7 @@ PY
 }
 
 @test "sdf-bake on a synth-animals sequence" {
-  command -v synth-animals >/dev/null || skip "synth-animals is not built"
+  require_program synth-animals
   run synth-animals --out data --identities 1 --motions 1 --frames 2 --seed 4 -q
   [ "$status" -eq 0 ]
   seq=$(ls data/*.anime | head -1)
@@ -125,7 +125,7 @@ PY
 }
 
 @test "sdf-bake on faerie.md2 piped from anim-import" {
-  command -v anim-import >/dev/null || skip "anim-import is not built"
+  require_program anim-import
   run bash -c "anim-import $ASSIMP_MODELS/MD2/faerie.md2 -o - | sdf-bake - -o s.h5 --uniform 500 --near 1500 -q"
   [ "$status" -eq 0 ]
   [ "$(anim-info --json s.h5 | python3 -c 'import json,sys; print(json.load(sys.stdin)["datasets"]["points"]["shape"])')" = "[2000, 3]" ]

@@ -17,7 +17,7 @@ setup_file() {
 
 need_data() {
   for p in synth-animals sdf-bake mesh-sample fit-shape fit-motion; do
-    command -v $p >/dev/null || skip "$p is not built"
+    require_program $p
   done
   D="$BATS_FILE_TMPDIR/data"
   [ -e "$D/motion.h5" ]

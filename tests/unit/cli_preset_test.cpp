@@ -1,7 +1,10 @@
 // Presets: built-in ones parse and share one structure; command-line overrides keep types.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "common/cli/preset.hpp"
+#include "tests/unit/test_util.hpp"
 #include "common/io/error.hpp"
 
 namespace dnf::cli {
@@ -33,39 +36,85 @@ TEST(Presets, BuiltInPresetsHaveTheSameStructure) {
   EXPECT_EQ(paper["sdf_bake"]["resolution"], 256);
 }
 
+KeyTable test_keys() {
+  return {integer_key("epochs", 1, 1000, "epochs"), real_key("lr_decoder", 0, 1, "decoder learning rate"),
+          text_key("precision", {"fp32", "bf16", "auto"}, "precision"), frames_key(1, "frames")};
+}
+
+// Parses `args` (without the program name) for a program with the test keys on shape_field.
+nlohmann::json resolve_with(const std::vector<std::string>& args) {
+  Program prog("t", "t", "r", "w", "e");
+  PresetOptions opts(prog, "shape_field", test_keys());
+  std::vector<std::string> rev(args.rbegin(), args.rend());
+  prog.app().parse(rev);
+  return opts.resolve();
+}
+
+int error_code(const std::vector<std::string>& args, std::string* what = nullptr) {
+  try {
+    resolve_with(args);
+  } catch (const Error& e) {
+    if (what) *what = e.what();
+    return e.code();
+  }
+  return 0;
+}
+
 TEST(Presets, OverridesKeepTypesAndUnknownPresetIsAUsageError) {
-  CLI::App app;
-  PresetOptions opts(app, "shape_field");
-  opts.add("epochs", "epochs");
-  opts.add("lr_decoder", "decoder learning rate");
-  opts.add_from("", "frames", "frames");
-  std::vector<std::string> args = {"--preset", "tiny", "--epochs", "7", "--lr-decoder", "0.01", "--frames", "5"};
-  std::reverse(args.begin(), args.end());
-  app.parse(args);
-  const auto sec = opts.resolve();
+  const auto sec = resolve_with({"--preset", "tiny", "--epochs", "7", "--lr-decoder", "0.01", "--frames", "5"});
   EXPECT_EQ(sec["epochs"], 7);
   EXPECT_TRUE(sec["epochs"].is_number_integer());
   EXPECT_DOUBLE_EQ(sec["lr_decoder"].get<double>(), 0.01);
   EXPECT_EQ(sec["frames"], 5);
   EXPECT_EQ(sec["preset"], "tiny");
   EXPECT_EQ(sec["width"], load_preset("tiny")["shape_field"]["width"]);
+  EXPECT_EQ(error_code({"--epochs", "abc"}), kExitUsage);
+  EXPECT_EQ(error_code({"--preset", "no-such-preset"}), kExitUsage);
+}
 
-  CLI::App bad;
-  PresetOptions o2(bad, "shape_field");
-  o2.add("epochs", "epochs");
-  std::vector<std::string> a2 = {"abc", "--epochs"};
-  bad.parse(a2);
-  try {
-    o2.resolve();
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), kExitUsage);
-  }
-  try {
-    load_preset("no-such-preset");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), kExitUsage);
+TEST(Presets, OutOfRangeValuesNameTheOptionAndTheRange) {
+  std::string what;
+  EXPECT_EQ(error_code({"--epochs", "0"}, &what), kExitUsage);
+  EXPECT_NE(what.find("--epochs"), std::string::npos) << what;
+  EXPECT_NE(what.find("[1, 1000]"), std::string::npos) << what;
+  // A value that only a wide integer holds is out of range, never truncated.
+  EXPECT_EQ(error_code({"--epochs", "4294967312"}, &what), kExitUsage);
+  EXPECT_EQ(error_code({"--epochs", "1e3"}), kExitUsage);  // not an integer
+  EXPECT_EQ(error_code({"--lr-decoder", "-0.5"}), kExitUsage);
+  EXPECT_EQ(error_code({"--precision", "fp16"}, &what), kExitUsage);
+  EXPECT_NE(what.find("fp32 | bf16 | auto"), std::string::npos) << what;
+  EXPECT_EQ(error_code({"--frames", "0"}), kExitUsage);
+  EXPECT_EQ(error_code({"--epochs", "1000", "--frames", "1"}), 0);
+}
+
+TEST(Presets, BadPresetFileValuesAreInputErrorsNamingThePreset) {
+  test::TempDir dir;
+  nlohmann::json p = load_preset("tiny");
+  p["shape_field"]["epochs"] = -3;
+  const std::string path = dir.file("bad.json");
+  std::ofstream(path) << p.dump();
+  std::string what;
+  EXPECT_EQ(error_code({"--preset", path}, &what), kExitInvalidInput);
+  EXPECT_NE(what.find("shape_field.epochs"), std::string::npos) << what;
+  p["shape_field"].erase("epochs");
+  std::ofstream(path) << p.dump();
+  EXPECT_EQ(error_code({"--preset", path}, &what), kExitInvalidInput);
+  EXPECT_NE(what.find("no value for shape_field.epochs"), std::string::npos) << what;
+}
+
+TEST(Presets, HelpShowsTheChosenPresetsValues) {
+  for (const std::string preset : {"paper", "tiny"}) {
+    Program prog("t", "t", "r", "w", "e");
+    PresetOptions opts(prog, "shape_field", test_keys());
+    std::vector<std::string> args = {"t", "--help", "--preset", preset};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    testing::internal::CaptureStdout();
+    EXPECT_EQ(prog.run(int(argv.size()), argv.data(), [] { FAIL() << "ran the body"; }), kExitOk);
+    const std::string help = testing::internal::GetCapturedStdout();
+    const std::string epochs = load_preset(preset)["shape_field"]["epochs"].dump();
+    EXPECT_NE(help.find("preset " + preset + ": " + epochs + ")"), std::string::npos) << help;
+    EXPECT_NE(help.find("[1, 1000]"), std::string::npos) << help;
   }
 }
 

@@ -13,6 +13,7 @@
 #include "common/cli/program.hpp"
 #include "common/dictionary/compress.hpp"
 #include "common/dictionary/evaluate.hpp"
+#include "common/formats/samples.hpp"
 #include "common/io/error.hpp"
 #include "common/io/h5.hpp"
 #include "common/nn/fit.hpp"
@@ -70,12 +71,11 @@ void write_sdf_samples(const std::string& path, const std::string& name, const S
     pts.insert(pts.end(), {float(x), float(y), float(z)});
     sdf.push_back(float(d));
   }
-  h5::Writer w(path, prov("dnf.sdf-samples"), true);
-  const int64_t n = static_cast<int64_t>(sdf.size());
-  w.write("points", pts.data(), {n, 3});
-  w.write("sdf", sdf.data(), {n});
-  w.write("kind", kind.data(), {n});
-  w.set_attr("name", name);
+  h5::Writer w(path, prov(""), true);
+  formats::SdfSamplesFile file;
+  file.name = name;
+  file.samples = {pts, sdf, kind};
+  formats::write_sdf_samples(w, file);
   w.commit();
 }
 
@@ -92,14 +92,13 @@ void write_motion_samples(const std::string& path, const std::string& name, int6
       pts.insert(pts.end(), {float(c * p0[3 * i] - s * p0[3 * i + 1]), float(s * p0[3 * i] + c * p0[3 * i + 1]),
                              p0[3 * i + 2]});
   }
-  h5::Writer w(path, prov("dnf.motion-samples"), true);
-  std::vector<int32_t> tri(n, 0);
-  std::vector<float> bary(3 * n, 1.0f / 3), off(n, 0.0f);
-  w.write("tri_ids", tri.data(), {n});
-  w.write("bary", bary.data(), {n, 3});
-  w.write("offsets", off.data(), {n});
-  w.write("points", pts.data(), {frames, n, 3});
-  w.set_attr("name", name);
+  h5::Writer w(path, prov(""), true);
+  formats::MotionSamplesFile file;
+  file.name = name;
+  file.samples.surface = {std::vector<int32_t>(n, 0), std::vector<float>(3 * n, 1.0f / 3), std::vector<float>(n, 0.0f)};
+  file.samples.frames = frames;
+  file.samples.points = pts;
+  formats::write_motion_samples(w, file);
   w.commit();
 }
 

@@ -7,12 +7,21 @@
 #include "common/dictionary/network.hpp"
 #include "common/nn/encoding.hpp"
 #include "common/nn/field.hpp"
+#include "common/io/error.hpp"
+#include "common/nn/tensor_io.hpp"
 #include "tests/unit/dictionary_fixtures.hpp"
 #include "tests/unit/test_util.hpp"
 
 using namespace dnf::dictionary;
 
 namespace {
+
+// The code-only field of a field file at x (B, P, 3) for codes (B, C) (motion: x + offset).
+torch::Tensor field_forward(dnf::nn::Field& f, const torch::Tensor& codes, const torch::Tensor& x) {
+  const torch::Tensor y =
+      f.net->forward(codes.unsqueeze(1), dnf::nn::positional_encoding(x, f.config.frequencies)).squeeze(1);
+  return f.config.output == "offset" ? x + y : y;
+}
 
 torch::Tensor random_points(int64_t b, int64_t p, uint64_t seed) {
   torch::manual_seed(seed);
@@ -43,9 +52,8 @@ TEST_P(DictionaryNetworkTest, FullRankRoundTripReproducesTheField) {
   dnf::test::TempDir dir;
   const auto f = dnf::test::make_small_field(kind, 3, 2, 7);
   write_small_field(f, dir.file("field.h5"));
-  dnf::h5::Reader reader(dir.file("field.h5"));
-  const FieldWeights w = read_field_weights(reader);
-  DictionaryNetwork net(w, /*k=*/1000, /*r=*/4, /*residual_std=*/0.0);
+  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  DictionaryNetwork net(w.net, /*k=*/1000, /*r=*/4, /*residual_std=*/0.0);
   for (double e : net->energy()) EXPECT_NEAR(e, 1.0, 1e-12);
 
   const int64_t B = 3, P = 40;
@@ -86,13 +94,13 @@ TEST_P(DictionaryNetworkTest, FactorisedAndComposedPathsAgree) {
   dnf::test::TempDir dir;
   const auto f = dnf::test::make_small_field(kind, 2, 2, 11);
   write_small_field(f, dir.file("field.h5"));
-  const FieldWeights w = read_field_weights(dnf::h5::Reader(dir.file("field.h5")));
+  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
   // Truncated, with a residual of real size and perturbed per-instance coefficients.
-  DictionaryNetwork net(w, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
+  DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
   const int64_t B = 4, P = 64;
   torch::manual_seed(3);
   const torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0) + 0.2 * torch::randn({B, net->coeff_dim()});
-  const torch::Tensor codes = torch::randn({B, w.config.code_total()});
+  const torch::Tensor codes = torch::randn({B, w.config.code_dim()});
   const torch::Tensor x = random_points(B, P, 2);
   torch::NoGradGuard ng;
   const torch::Tensor yf = net->forward(codes, coeffs, x, EvalPath::kFactorised);
@@ -110,9 +118,11 @@ TEST_P(DictionaryNetworkTest, FactorisedAndComposedPathsAgree) {
 
 TEST(DictionaryNetwork, PathChoiceFollowsPointsPerInstance) {
   const FieldConfig c = FieldConfig::from_json(
-      R"({"kind":"shape","code_dims":[384],"frequencies":8,"width":512,"depth":8,"skip_layer":4,"output_dim":1})", "t");
-  const auto s = layer_shapes(c);
-  const auto k = kept_ranks(c, 384);
+      nlohmann::json::parse(
+          R"({"kind":"shape","code_dims":[384],"frequencies":8,"width":512,"depth":8,"skip_layer":4,"output_dim":1,"output":"tanh"})"),
+      "t");
+  const auto s = c.layer_shapes();
+  const auto k = c.kept_ranks(384);
   EXPECT_EQ(choose_path(s, k, 256, 10), EvalPath::kFactorised);
   EXPECT_EQ(choose_path(s, k, 256, 25000), EvalPath::kComposed);
 }
@@ -121,8 +131,8 @@ TEST(DictionaryNetwork, GradientsReachCoefficientsAndResidualOnBothPaths) {
   dnf::test::TempDir dir;
   const auto f = dnf::test::make_small_field("shape", 2, 1, 5);
   write_small_field(f, dir.file("field.h5"));
-  const FieldWeights w = read_field_weights(dnf::h5::Reader(dir.file("field.h5")));
-  DictionaryNetwork net(w, 6, 3, 0.1);
+  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  DictionaryNetwork net(w.net, 6, 3, 0.1);
   const torch::Tensor x = random_points(2, 16, 4);
   const torch::Tensor codes = torch::randn({2, 6});
   std::vector<torch::Tensor> grads;
@@ -165,14 +175,12 @@ TEST_P(DictionaryNetworkTest, FullRankRoundTripOfAnNnFieldFile) {
   }
   f.loss = {1.0f};
   {
-    dnf::h5::Provenance p;
-    p.format = dnf::nn::field_format(kind);
-    dnf::h5::Writer w(dir.file("field.h5"), p, true);
+    dnf::h5::Writer w(dir.file("field.h5"), dnf::h5::Provenance(), true);
     dnf::nn::write_field(w, f);
     w.commit();
   }
-  const FieldWeights fw = read_field_weights(dnf::h5::Reader(dir.file("field.h5")));
-  DictionaryNetwork net(fw, 1000, 5, 0.0);
+  dnf::nn::Field fw = dnf::nn::read_field(dir.file("field.h5"));
+  DictionaryNetwork net(fw.net, 1000, 5, 0.0);
   const torch::Tensor code = kind == "shape" ? f.codes : torch::cat({f.shape_codes, f.codes.select(1, 2)}, 1);
   const torch::Tensor x = random_points(I, 50, 8);
   torch::NoGradGuard ng;
@@ -184,3 +192,73 @@ TEST_P(DictionaryNetworkTest, FullRankRoundTripOfAnNnFieldFile) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, DictionaryNetworkTest, ::testing::Values("shape", "motion"));
+
+// Every field fit-shape / fit-motion can write (any combination of the boundary values of their
+// declared key ranges that makes a network) is accepted by svd-compress and round-trips through
+// the dictionary file: one FieldConfig, one validation, one weight reader.
+TEST(DictionaryNetwork, EveryFieldTheFitsWriteIsAcceptedBySvdCompress) {
+  torch::set_num_threads(1);
+  dnf::test::TempDir dir;
+  int accepted = 0, refused = 0;
+  for (const std::string kind : {"shape", "motion"})
+    for (int64_t freq : {int64_t(0), int64_t(2), dnf::formats::kMaxFrequencies})
+      for (int64_t depth : {1, 2, 8})
+        for (int64_t skip : {int64_t(0), int64_t(1), depth - 1, depth, int64_t(100)})
+          for (int64_t code : {1, 16})
+            for (int64_t extra : {-2, 1, 9}) {
+              FieldConfig c;
+              c.kind = kind;
+              c.code_dims = kind == "shape" ? std::vector<int64_t>{code} : std::vector<int64_t>{7, code};
+              c.frequencies = freq;
+              c.depth = depth;
+              c.skip_layer = skip;
+              c.width = std::max<int64_t>(1, c.input_dim() + extra);
+              c.output_dim = kind == "shape" ? 1 : 3;
+              c.output = kind == "shape" ? "tanh" : "offset";
+              try {
+                c.validate("test");
+              } catch (const dnf::InputError&) {
+                ++refused;  // fit-shape refuses it too (same validation): nothing is written
+                continue;
+              }
+              dnf::nn::Field f;
+              f.config = c;
+              f.net = dnf::nn::FieldMLP(c);
+              f.names = {"a"};
+              f.codes = kind == "shape" ? torch::randn({1, code}) : torch::randn({1, 2, code});
+              if (kind == "motion") f.shape_codes = torch::randn({1, 7});
+              const std::string path = dir.file("f.h5");
+              {
+                dnf::h5::Writer w(path, dnf::h5::Provenance(), true);
+                dnf::nn::write_field(w, f);
+                w.commit();
+              }
+              dnf::nn::Field back;
+              ASSERT_NO_THROW(back = dnf::nn::read_field(path)) << c.to_json().dump();
+              for (int64_t k : {1, 1000})
+                for (int64_t r : {0, 3}) {
+                  DictionaryNetwork net(back.net, k, r, 0.0);
+                  dnf::formats::DictionaryFile d;
+                  d.config = c;
+                  d.k = k;
+                  d.r = r;
+                  d.layout = net->token_layout();
+                  d.layers = net->layers();
+                  d.names = {"a"};
+                  const int64_t D = dnf::formats::layout_size(d.layout);
+                  d.features = kind == "shape" ? dnf::h5::Array<float>{{1, D}, std::vector<float>(D)}
+                                               : dnf::h5::Array<float>{{1, 2, D}, std::vector<float>(2 * D)};
+                  d.codes = dnf::nn::to_array(f.codes);
+                  if (kind == "motion") d.shape_codes = dnf::nn::to_array(f.shape_codes);
+                  {
+                    dnf::h5::Writer w(dir.file("d.h5"), dnf::h5::Provenance(), true);
+                    dnf::formats::write_dictionary_file(w, d);
+                    w.commit();
+                  }
+                  ASSERT_NO_THROW(load_dictionary(dir.file("d.h5"))) << c.to_json().dump() << " k " << k << " r " << r;
+                }
+              ++accepted;
+            }
+  EXPECT_GT(accepted, 100);
+  EXPECT_GT(refused, 10);  // the width/skip rule does refuse some combinations
+}

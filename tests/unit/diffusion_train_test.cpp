@@ -11,15 +11,14 @@
 #include "common/diffusion/train.hpp"
 #include "common/io/error.hpp"
 #include "common/io/h5.hpp"
+#include "tests/fixtures/feature_files.hpp"
 #include "test_util.hpp"
 
 using namespace dnf;
 using namespace dnf::diffusion;
 
 namespace {
-const char* kShapeLayout = R"([{"name":"code","length":6},{"name":"layer0","length":5},{"name":"layer1","length":3}])";
-const char* kMotionLayout = R"([{"name":"code","length":4},{"name":"layer0","length":3}])";
-constexpr int64_t I = 3, F = 16, Ds = 14, Dm = 7;
+constexpr int64_t I = 3, F = 16, Ds = test::kShapeFeatureDim, Dm = test::kMotionFeatureDim;
 
 // Motion i at (fractional) frame f: base_i + sin(2 pi f / 8 + phase_i), per dimension: periodic,
 // so every window of a 16-frame sequence has a continuation among the training windows.
@@ -37,20 +36,9 @@ void write_features(const std::string& shape, const std::string& motion) {
   std::vector<torch::Tensor> ms;
   for (int64_t i = 0; i < I; ++i) ms.push_back(motion_at(i, torch::arange(F, torch::kFloat)));
   auto m = torch::stack(ms).contiguous();
-  std::vector<std::string> names{"a", "b", "c"};
-  h5::Provenance p;
-  p.format = "dnf.shape-dict";
-  h5::Writer ws(shape, p, true);
-  ws.write("features", s.data_ptr<float>(), {I, Ds});
-  ws.write_strings("names", names);
-  ws.set_attr("", "token_layout", kShapeLayout);
-  ws.commit();
-  p.format = "dnf.motion-dict";
-  h5::Writer wm(motion, p, true);
-  wm.write("features", m.data_ptr<float>(), {I, F, Dm});
-  wm.write_strings("names", names);
-  wm.set_attr("", "token_layout", kMotionLayout);
-  wm.commit();
+  const std::vector<std::string> names{"a", "b", "c"};
+  test::write_feature_files(shape, motion, names, std::vector<float>(s.data_ptr<float>(), s.data_ptr<float>() + I * Ds), F,
+                            std::vector<float>(m.data_ptr<float>(), m.data_ptr<float>() + I * F * Dm));
 }
 
 TrainJob tiny_job(const std::string& in, const std::string& out, bool motion) {

@@ -5,6 +5,7 @@
 
 #include <tbb/global_control.h>
 
+#include "common/formats/samples.hpp"
 #include "common/geometry/motion_samples.hpp"
 #include "common/geometry/sampling.hpp"
 #include "tests/unit/test_util.hpp"
@@ -167,16 +168,15 @@ TEST(GeometryMotionSamples, FileRoundTrip) {
   geo::SurfaceSampling opts;
   opts.count = 500;
   const auto ms = geo::sample_motion(seq, opts, 2, "test");
-  geo::Normalization n;
+  dnf::formats::Normalization n;
   n.scale = 2;
   {
-    dnf::h5::Provenance prov;
-    prov.format = geo::kMotionSamplesFormat;
-    dnf::h5::Writer w(dir.file("m.h5"), prov, false);
-    geo::write_motion_samples(w, ms, "ball", n, {0, 1});
+    dnf::h5::Writer w(dir.file("m.h5"), dnf::h5::Provenance(), false);
+    dnf::formats::write_motion_samples(w, {"ball", n, {0, 1}, ms});
     w.commit();
   }
-  const auto r = geo::read_motion_samples(dir.file("m.h5"));
+  const auto r = dnf::formats::read_motion_samples(dir.file("m.h5"));
+  EXPECT_EQ(r.source_frames, (std::vector<int64_t>{0, 1}));
   EXPECT_EQ(r.name, "ball");
   EXPECT_EQ(r.normalization.scale, 2);
   EXPECT_EQ(r.samples.frames, 2);

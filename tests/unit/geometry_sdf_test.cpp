@@ -8,7 +8,8 @@
 #include <tbb/global_control.h>
 
 #include "common/geometry/level_set.hpp"
-#include "common/geometry/random.hpp"
+#include "common/io/random.hpp"
+#include "common/formats/samples.hpp"
 #include "common/geometry/sdf_samples.hpp"
 #include "common/geometry/winding.hpp"
 #include "common/io/error.hpp"
@@ -95,7 +96,7 @@ TEST(GeometryWinding, SolidAngleOfAnOctantIsAnEighthOfTheSphere) {
 TEST(GeometryWinding, FastMatchesExactOnFixtures) {
   for (const auto& f : fixtures()) {
     const geo::WindingNumber w(f.mesh);
-    geo::Rng rng(3);
+    dnf::Rng rng(3);
     double worst = 0;
     for (int i = 0; i < 2000; ++i) {
       const P p{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
@@ -313,7 +314,7 @@ TEST(GeometryLevelSet, GridMatchesClosedFormAndHasTheBand) {
     // Every voxel within the band is active (so the band is at least `band` wide), and voxel
     // (i, j, k) sits at -1 + (i + 0.5) * voxel.
     auto acc = grid->getConstAccessor();
-    geo::Rng rng(5);
+    dnf::Rng rng(5);
     int64_t in_band = 0;
     for (int i = 0; i < 20000; ++i) {
       const openvdb::Coord c(int(rng.uniform() * resolution), int(rng.uniform() * resolution), int(rng.uniform() * resolution));
@@ -335,20 +336,18 @@ TEST(GeometrySdf, FileRoundTripAndReaderChecks) {
   dnf::test::TempDir dir;
   const auto m = fixtures()[0].mesh;
   const auto s = bake(m, 300, 700);
-  geo::Normalization n;
+  dnf::formats::Normalization n;
   n.translation = {1, 2, 3};
   n.scale = 0.5;
   {
-    dnf::h5::Provenance prov;
-    prov.format = geo::kSdfSamplesFormat;
-    dnf::h5::Writer w(dir.file("s.h5"), prov, false);
-    geo::SdfSampling opts;
-    opts.uniform = 300;
-    opts.near = 700;
-    geo::write_sdf_samples(w, s, "ball", n, 64, opts);
+    dnf::h5::Writer w(dir.file("s.h5"), dnf::h5::Provenance(), false);
+    dnf::formats::write_sdf_samples(w, {"ball", n, 64, 0.02, s});
     w.commit();
+    const dnf::h5::Reader check(dir.file("s.h5"));
+    EXPECT_EQ(check.attr("", "uniform_count"), 300);
+    EXPECT_EQ(check.attr("", "near_count"), 700);
   }
-  const auto r = geo::read_sdf_samples(dir.file("s.h5"));
+  const auto r = dnf::formats::read_sdf_samples(dir.file("s.h5"));
   EXPECT_EQ(r.name, "ball");
   EXPECT_EQ(r.resolution, 64);
   EXPECT_EQ(r.normalization.translation, n.translation);
@@ -363,5 +362,5 @@ TEST(GeometrySdf, FileRoundTripAndReaderChecks) {
     w.write("points", s.points.data(), {s.size(), 3});
     w.commit();
   }
-  EXPECT_THROW(geo::read_sdf_samples(dir.file("wrong.h5")), dnf::InputError);
+  EXPECT_THROW(dnf::formats::read_sdf_samples(dir.file("wrong.h5")), dnf::InputError);
 }

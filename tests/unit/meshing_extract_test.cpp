@@ -8,12 +8,14 @@
 #include "common/geometry/topology.hpp"
 #include "common/io/error.hpp"
 #include "common/io/vdb.hpp"
+#include "common/geometry/level_set.hpp"
 #include "common/meshing/compare.hpp"
 #include "common/meshing/extract.hpp"
 #include "common/meshing/sdf_grid.hpp"
 #include "tests/unit/test_util.hpp"
 
 using namespace dnf::meshing;
+using dnf::geometry::mesh_level_set;
 
 namespace {
 const float kR = 0.55f, kMajor = 0.5f, kMinor = 0.2f;

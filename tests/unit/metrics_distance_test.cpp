@@ -7,6 +7,7 @@
 #include <numeric>
 #include <vector>
 
+#include "common/io/random.hpp"
 #include "common/metrics/chamfer.hpp"
 #include "common/metrics/emd.hpp"
 #include "common/metrics/point_cloud.hpp"
@@ -16,7 +17,7 @@ using namespace dnf::metrics;
 
 namespace {
 std::vector<float> random_cloud(int64_t n, uint64_t seed, float scale = 1.0f, float shift = 0.0f) {
-  Rng r(seed);
+  dnf::Rng r(seed);
   std::vector<float> p(3 * n);
   for (auto& v : p) v = static_cast<float>((r.uniform() * 2 - 1) * scale + shift);
   return p;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "common/io/random.hpp"
 #include "common/metrics/evaluate.hpp"
 #include "common/metrics/set_metrics.hpp"
 #include "tests/unit/test_util.hpp"
@@ -107,7 +108,7 @@ TEST(Evaluate, IdenticalSetsAndFarApartSets) {
 TEST(Evaluate, SameDistributionGivesOneNnaNearHalf) {
   // Two independent draws of the same family: 1-NNA should sit near 50% (loose bound: 24+24 items).
   auto draw = [](uint64_t seed) {
-    Rng r(seed);
+    dnf::Rng r(seed);
     std::vector<dnf::MeshSequence> s;
     for (int i = 0; i < 24; ++i) s.push_back(stretched(breathing_sphere(1.0f, 0.1f, 1), 1.0f + 2.0f * r.uniform()));
     return s;

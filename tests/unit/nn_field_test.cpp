@@ -166,7 +166,7 @@ TEST(FieldFile, SaveLoadIsExact) {
   f.loss = {0.5f, 0.25f};
   const std::string path = dir.file("motion.h5");
   {
-    h5::Writer w(path, prov("dnf.motion-field"), false);
+    h5::Writer w(path, prov(""), false);
     write_field(w, f);
     w.commit();
   }
@@ -187,31 +187,33 @@ TEST(FieldFile, SaveLoadIsExact) {
   EXPECT_THROW(read_field(path, "shape"), InputError);  // wrong format
 }
 
-TEST(TensorIO, MissingDatasetAndWrongShapeAreInputErrors) {
-  test::TempDir dir;
+TEST(TensorIO, MissingParameterAndWrongShapeAreInputErrors) {
   torch::nn::Linear lin(4, 3);
-  const std::string path = dir.file("m.h5");
-  {
-    h5::Writer w(path, prov("test"), false);
-    write_tensor(w, "net/weight", torch::zeros({3, 5}));  // wrong shape; bias missing
-    w.commit();
-  }
-  h5::Reader r(path);
+  ArrayMap arrays = module_arrays(*lin);
+  ASSERT_EQ(arrays.count("weight"), 1u);
+  EXPECT_EQ(arrays["weight"].shape, (h5::Shape{3, 4}));
+  arrays["weight"].shape = {3, 5};  // wrong shape
   try {
-    read_module(r, "net", *lin);
+    load_module(*lin, arrays, "m.h5: net");
     FAIL() << "no error";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("net/weight"), std::string::npos) << what;
+    EXPECT_NE(what.find("weight"), std::string::npos) << what;
     EXPECT_NE(what.find("m.h5"), std::string::npos) << what;
   }
+  arrays = module_arrays(*lin);
+  arrays.erase("bias");
   try {
-    read_tensor(r, "net/bias");
+    load_module(*lin, arrays, "m.h5: net");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing dataset net/bias"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("missing parameter bias"), std::string::npos) << e.what();
   }
   EXPECT_EQ(h5_path("a.b.c"), "a/b/c");
+  // Round trip of a module through arrays.
+  torch::nn::Linear other(4, 3);
+  load_module(*other, module_arrays(*lin), "round trip");
+  EXPECT_TRUE(torch::equal(other->weight, lin->weight));
 }
 
 TEST(Checkpoint, RoundTripOfModuleOptimizerTensorAndState) {
@@ -236,8 +238,8 @@ TEST(Checkpoint, RoundTripOfModuleOptimizerTensorAndState) {
   s.epoch_step = 1;
   s.epoch_loss_sum = 0.125;
   s.loss_history = {1.0, 0.5, 0.25};
-  s.rng.seed(99);
-  s.rng();
+  s.rng = Rng(99);
+  s.rng.next();
   s.extra = {{"k", 1}};
   ck.save(s, {{"a", 1}});
   step();

@@ -10,6 +10,7 @@
 
 #include "common/cli/preset.hpp"
 #include "common/cli/program.hpp"
+#include "common/formats/samples.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/encoding.hpp"
 #include "common/nn/field.hpp"
@@ -68,11 +69,13 @@ h5::Provenance prov(const std::string& format) {
 }
 
 void write_sdf_samples(const std::string& path, const std::string& name, const Samples& s) {
-  h5::Writer w(path, prov("dnf.sdf-samples"), true);
-  const int64_t n = static_cast<int64_t>(s.sdf.size());
-  w.write("points", s.points.data(), {n, 3});
-  w.write("sdf", s.sdf.data(), {n});
-  w.set_attr("name", name);
+  formats::SdfSamplesFile f;
+  f.name = name;
+  f.samples.points = s.points;
+  f.samples.sdf = s.sdf;
+  for (float d : s.sdf) f.samples.kind.push_back(std::abs(d) <= 0.02f ? formats::kNearSample : formats::kUniformSample);
+  h5::Writer w(path, prov(""), true);
+  formats::write_sdf_samples(w, f);
   w.commit();
 }
 
@@ -99,6 +102,25 @@ double sdf_error(Field& f, int64_t row, const Samples& s) {
   torch::Tensor pred = f.net->forward(z, positional_encoding(x, f.config.frequencies)).reshape({n});
   torch::Tensor truth = torch::from_blob(const_cast<float*>(s.sdf.data()), {n}, torch::kFloat32);
   return (pred - truth).abs().mean().item<double>();
+}
+
+// Fraction of samples with |sdf| > margin whose predicted sign is right, on the worse of the two
+// sides (inside, outside), so a constant field cannot score well.
+double sign_agreement(Field& f, int64_t row, const Samples& s, double margin) {
+  const int64_t n = static_cast<int64_t>(s.sdf.size());
+  torch::NoGradGuard ng;
+  torch::Tensor x = torch::from_blob(const_cast<float*>(s.points.data()), {1, n, 3}, torch::kFloat32);
+  torch::Tensor z = f.codes[row].reshape({1, 1, -1});
+  torch::Tensor pred = f.net->forward(z, positional_encoding(x, f.config.frequencies)).reshape({n});
+  int64_t counted[2] = {0, 0}, right[2] = {0, 0};
+  for (int64_t i = 0; i < n; ++i) {
+    if (std::abs(s.sdf[i]) <= margin) continue;
+    const int side = s.sdf[i] < 0;
+    ++counted[side];
+    right[side] += (pred[i].item<float>() < 0) == (s.sdf[i] < 0);
+  }
+  if (!counted[0] || !counted[1]) return 0.0;
+  return std::min(double(right[0]) / counted[0], double(right[1]) / counted[1]);
 }
 
 // Motion: frame t of a point p (frame-0 position).
@@ -146,9 +168,16 @@ void write_motion_samples(const std::string& path, const std::string& name, cons
       const auto q = m(p, t);
       pts.insert(pts.end(), {float(q[0]), float(q[1]), float(q[2])});
     }
-  h5::Writer w(path, prov("dnf.motion-samples"), true);
-  w.write("points", pts.data(), {frames, n, 3});
-  w.set_attr("name", name);
+  // Only the positions matter to the fit; the surface description is a placeholder triangle.
+  formats::MotionSamplesFile f;
+  f.name = name;
+  f.samples.surface.tri_ids.assign(n, 0);
+  for (int64_t i = 0; i < n; ++i) f.samples.surface.bary.insert(f.samples.surface.bary.end(), {1.0f, 0.0f, 0.0f});
+  f.samples.surface.offsets.assign(n, 0.0f);
+  f.samples.frames = frames;
+  f.samples.points = pts;
+  h5::Writer w(path, prov(""), true);
+  formats::write_motion_samples(w, f);
   w.commit();
 }
 
@@ -194,6 +223,10 @@ TEST_P(FitShapePrecision, TinyPresetFitsFourAnalyticShapes) {
   }
   FitJob job = job_for("shape_field", inputs, dir.file("shape.h5"));
   if (GetParam() != "preset") job.settings.precision = GetParam();
+  // Three times the tiny preset's schedule: long enough to fit four shapes well (the preset is
+  // sized for a pipeline that only has to run).
+  job.settings.epochs *= 3;
+  job.settings.lr_interval *= 3;
   const FitReport rep = fit_shape(job);
   Field f = read_field(job.output, "shape");
   ASSERT_EQ(f.names.size(), 4u);
@@ -201,10 +234,19 @@ TEST_P(FitShapePrecision, TinyPresetFitsFourAnalyticShapes) {
   EXPECT_LT(f.loss.back(), f.loss.front());
   for (size_t i = 0; i < shapes.size(); ++i) {
     ASSERT_EQ(f.names[i], shapes[i].first);
-    const Samples held = make_samples(shapes[i].second, 0, 2000, 0.02, 900 + i);  // held back
+    // Held-back points within 0.02 of the surface, like the training's near samples. A field
+    // that outputs zero everywhere scores their mean |sdf| (about 0.01) and gets every inside
+    // point's sign wrong, so the error must be well below that and the signs right on both sides.
+    const Samples held = make_samples(shapes[i].second, 0, 2000, 0.02, 900 + i);
     const double err = sdf_error(f, i, held);
-    std::printf("%s: mean |SDF error| near the surface %.5f\n", shapes[i].first.c_str(), err);
-    EXPECT_LT(err, 0.01) << shapes[i].first;
+    double zero_field = 0;
+    for (float d : held.sdf) zero_field += std::abs(d) / held.sdf.size();
+    const double signs = sign_agreement(f, i, held, 0.005);
+    std::printf("%s: mean |SDF error| near the surface %.5f (zero field %.5f), right signs %.1f%% (worse side)\n",
+                shapes[i].first.c_str(), err, zero_field, 100 * signs);
+    EXPECT_LT(err, 0.004) << shapes[i].first;
+    EXPECT_LT(err, 0.4 * zero_field) << shapes[i].first;
+    EXPECT_GT(signs, 0.95) << shapes[i].first;
   }
   std::printf("fit-shape tiny (%s): %.2fs, %.3g points/s\n", GetParam().c_str(), rep.seconds, rep.points_per_second);
 }
@@ -250,6 +292,31 @@ TEST(FitMotion, RigidRotationAndBendingCylinder) {
     EXPECT_LT(worst, 0.01);
   }
   std::printf("fit-motion tiny: %.2fs, %.3g point-frames/s\n", rep.seconds, rep.points_per_second);
+}
+
+TEST(FitShape, MicroBatchedStepsEqualWholeSteps) {
+  test::TempDir dir;
+  std::vector<std::string> inputs;
+  const Sdf fs[3] = {sphere, torus, box};
+  for (int i = 0; i < 3; ++i) {
+    inputs.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(inputs.back(), "s" + std::to_string(i), make_samples(fs[i], 300, 300, 0.02, i));
+  }
+  FitJob job = job_for("shape_field", inputs, dir.file("whole.h5"));
+  job.settings.epochs = 3;
+  job.settings.precision = "fp32";
+  fit_shape(job);
+  FitJob parts = job;
+  parts.output = dir.file("parts.h5");
+  parts.scale.chunk_rows = 77;  // sequences split into point ranges
+  fit_shape(parts);
+  const auto a = read_all_params(job.output), b = read_all_params(parts.output);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    double diff = 0, norm = 0;
+    for (size_t j = 0; j < a[i].size(); ++j) diff += std::pow(a[i][j] - b[i][j], 2), norm += std::pow(a[i][j], 2);
+    EXPECT_LT(std::sqrt(diff / norm), 1e-5) << "dataset " << i;
+  }
 }
 
 TEST(FitShape, InterruptedAndResumedEqualsUninterrupted) {

@@ -10,6 +10,7 @@
 #include "common/synth/mesher.hpp"
 
 using namespace dnf::synth;
+using dnf::Rng;
 
 TEST(SynthBodyPlan, CapsuleAndEllipsoidDistancesMatchClosedForms) {
   Primitive c;

@@ -12,6 +12,7 @@
 #include "common/synth/skin.hpp"
 
 using namespace dnf::synth;
+using dnf::Rng;
 
 namespace {
 struct Rig {

@@ -1,5 +1,5 @@
-// extract's work (see run.hpp).
-#include "stages/extract/run.hpp"
+// extract's work (see extract.hpp).
+#include "common/dictionary/extract.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,6 +8,9 @@
 
 #include "common/cli/program.hpp"
 #include "common/dictionary/evaluate.hpp"
+#include "common/geometry/level_set.hpp"
+#include "common/formats/generated_file.hpp"
+#include "common/formats/normalization.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
@@ -15,7 +18,7 @@
 #include "common/meshing/compare.hpp"
 #include "common/meshing/extract.hpp"
 
-namespace dnf::extract {
+namespace dnf::dictionary {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -36,34 +39,29 @@ std::string file_stem(const std::string& name) {
   return s;
 }
 
-std::vector<Sample> generated_samples(const Job& job, const dictionary::Dictionary& sd,
-                                      const dictionary::Dictionary* md) {
-  h5::Reader r(job.input);
-  r.expect_format("dnf.generated", 1);
-  const auto shape = r.read_f32("shape_features", {-1, sd.feature_dim()});
-  const int64_t N = shape.dim(0);
-  std::vector<std::string> names;
-  if (r.has("names")) names = r.read_strings("names", N);
-  else
-    for (int64_t i = 0; i < N; ++i) names.push_back("sample" + std::to_string(i));
-  h5::Array<float> motion;
-  if (md) {
-    if (!r.has("motion_features"))
-      throw InputError("no motion_features to apply the motion dictionary to", job.input);
-    motion = r.read_f32("motion_features", {N, -1, md->feature_dim()});
-  } else if (r.has("motion_features")) {
-    cli::info("no --motion-dict: writing shapes only (one frame each)");
-  }
+std::vector<Sample> generated_samples(const ExtractJob& job, const Dictionary& sd,
+                                      const Dictionary* md) {
+  const formats::GeneratedFile g = formats::read_generated_file(job.input);
+  if (!formats::same_layout(g.shape_layout, sd.token_layout()))
+    throw InputError("shape features have the layout " + formats::layout_text(g.shape_layout) + ", the shape dictionary " +
+                         formats::layout_text(sd.token_layout()),
+                     job.input, "extract with the dictionaries the priors were trained on");
+  if (md && !g.has_motion()) throw InputError("no motion_features to apply the motion dictionary to", job.input);
+  if (md && !formats::same_layout(g.motion_layout, md->token_layout()))
+    throw InputError("motion features have the layout " + formats::layout_text(g.motion_layout) +
+                         ", the motion dictionary " + formats::layout_text(md->token_layout()),
+                     job.input, "extract with the dictionaries the priors were trained on");
+  if (!md && g.has_motion()) cli::info("no --motion-dict: writing shapes only (one frame each)");
+  const int64_t N = g.count(), Ds = sd.feature_dim();
   std::vector<Sample> out(N);
-  const int64_t Ds = sd.feature_dim();
   for (int64_t i = 0; i < N; ++i) {
-    out[i].name = names[i];
-    out[i].shape.assign(shape.data.begin() + i * Ds, shape.data.begin() + (i + 1) * Ds);
+    out[i].name = g.names[i];
+    out[i].shape.assign(g.shape_features.data.begin() + i * Ds, g.shape_features.data.begin() + (i + 1) * Ds);
     out[i].motion_shape = out[i].shape;  // the motion network reads its first Ls values (z_s)
     if (md) {
-      const int64_t T = motion.dim(1), Dm = motion.dim(2);
+      const int64_t T = g.motion_features.dim(1), Dm = g.motion_features.dim(2);
       for (int64_t t = 0; t < T; ++t) {
-        const float* p = motion.data.data() + (i * T + t) * Dm;
+        const float* p = g.motion_features.data.data() + (i * T + t) * Dm;
         out[i].motion.emplace_back(p, p + Dm);
       }
     }
@@ -71,7 +69,7 @@ std::vector<Sample> generated_samples(const Job& job, const dictionary::Dictiona
   return out;
 }
 
-std::vector<Sample> instance_samples(const dictionary::Dictionary& sd, const dictionary::Dictionary* md) {
+std::vector<Sample> instance_samples(const Dictionary& sd, const Dictionary* md) {
   std::map<std::string, int64_t> motion_index;
   if (md)
     for (int64_t j = 0; j < md->num_instances(); ++j) motion_index[md->names()[j]] = j;
@@ -126,46 +124,43 @@ double max_vertex_difference(const Mesh& a, const Mesh& b) {
 
 }  // namespace
 
-json run(const Job& job) {
-  dictionary::configure_evaluation_threads(job.threads);
-  const dictionary::Dictionary sd(job.shape_dict);
+cli::KeyTable extract_keys() {
+  return {cli::integer_key("resolution", 4, 2048, "Grid points per axis over [-1, 1]^3 (paper 256)"),
+          cli::real_key("min_component", 0, 1,
+                        "Drop mesh pieces smaller than this fraction of the largest (0 = keep all, as the paper)")};
+}
+
+void apply_extract_settings(ExtractJob& job, const json& c) {
+  job.grid.resolution = c.at("resolution").get<int>();
+  job.grid.min_component = c.at("min_component").get<double>();
+}
+
+json extract(const ExtractJob& job) {
+  configure_evaluation_threads(job.threads);
+  const Dictionary sd(job.shape_dict, job.device);
   if (sd.kind() != "shape") throw InputError("is a " + sd.kind() + " dictionary, --shape-dict needs a shape one", job.shape_dict);
-  std::unique_ptr<dictionary::Dictionary> md;
+  std::unique_ptr<Dictionary> md;
   if (!job.motion_dict.empty()) {
-    md = std::make_unique<dictionary::Dictionary>(job.motion_dict);
+    md = std::make_unique<Dictionary>(job.motion_dict, job.device);
     if (md->kind() != "motion")
       throw InputError("is a " + md->kind() + " dictionary, --motion-dict needs a motion one", job.motion_dict);
   }
   std::vector<Sample> samples = select(job.instances ? instance_samples(sd, md.get()) : generated_samples(job, sd, md.get()),
                                        job.only, job.limit);
 
-  std::array<double, 3> translation{0, 0, 0};
-  double scale = 1;
-  if (!job.denormalize.empty()) {
-    const h5::Reader r(job.denormalize);
-    if (!r.has_attr("", "normalization_translation") || !r.has_attr("", "normalization_scale"))
-      throw InputError("no normalization_translation / normalization_scale attributes", job.denormalize);
-    const json t = r.attr("", "normalization_translation");
-    for (int k = 0; k < 3; ++k) translation[k] = t.at(k).get<double>();
-    scale = r.attr("", "normalization_scale").get<double>();
-  }
-  if (job.frames_format != "none" && job.frames_format != "obj" && job.frames_format != "ply")
-    throw UsageError("--frames-format must be none, obj or ply (got '" + job.frames_format + "')");
+  formats::Normalization norm;
+  if (!job.denormalize.empty()) norm = formats::read_normalization(h5::Reader(job.denormalize));
 
-  // Refuse existing outputs before any heavy work.
-  fs::create_directories(job.outdir);
-  auto out_path = [&](const std::string& stem, const std::string& ext) { return (fs::path(job.outdir) / (stem + ext)).string(); };
+  // Everything goes into a temporary folder (refused before any heavy work when the output
+  // folder exists without --force), put in place when complete.
+  io::OutputFolder folder(job.outdir, job.force);
+  auto out_path = [&](const std::string& stem, const std::string& ext) { return folder.file(stem + ext); };
   std::vector<std::string> stems;
   for (const auto& s : samples) {
     std::string stem = file_stem(s.name);
     while (std::count(stems.begin(), stems.end(), stem)) stem += "_";
     stems.push_back(stem);
-    io::check_output_path(out_path(stem, ".anime"), job.force);
-    if (job.write_glb) io::check_output_path(out_path(stem, ".glb"), job.force);
-    if (job.write_vdb) io::check_output_path(out_path(stem, ".vdb"), job.force);
   }
-  io::check_output_path(out_path("manifest", ".tsv"), job.force);
-  io::check_output_path(out_path("extract", ".json"), job.force);
 
   json per = json::array();
   std::string manifest = "file\tname\tframes\tvertices\tfaces\tevaluations\tdense_evaluations\n";
@@ -213,7 +208,7 @@ json run(const Job& job) {
       meshing::GridOptions dense = grid;
       dense.sparse = false;
       const meshing::SdfGrid g = meshing::evaluate_sdf(shape, dense);
-      const Mesh m = meshing::mesh_level_set(*g.grid, 0.0, grid.where);
+      const Mesh m = geometry::mesh_level_set(*g.grid, 0.0, grid.where);
       const double diff = max_vertex_difference(e.mesh, m);
       const double hausdorff = meshing::vertex_hausdorff(e.mesh, m) / e.level_set.voxel_size;
       entry["dense_check"] = {{"evaluations", g.stats.evaluations},
@@ -227,24 +222,22 @@ json run(const Job& job) {
     }
     MeshSequence& seq = e.sequence;
     seq.attrs = {{"name", s.name}, {"source", "extract"}, {"normalized", job.denormalize.empty()}};
-    if (!job.denormalize.empty()) meshing::denormalize(seq, translation, scale);
-    io::write_sequence(out_path(stems[i], ".anime"), seq, job.prov, job.force, io::SequenceFormat::Anime);
+    if (!job.denormalize.empty()) meshing::denormalize(seq, norm.translation, norm.scale);
+    io::write_sequence(out_path(stems[i], ".anime"), seq, job.prov, true, io::SequenceFormat::Anime);
     if (job.frames_format != "none") {
-      const fs::path dir = fs::path(job.outdir) / stems[i];
-      fs::create_directories(dir);
       for (int64_t f = 0; f < seq.num_frames; ++f) {
         char buf[32];
-        std::snprintf(buf, sizeof buf, "frame%03lld.", static_cast<long long>(f));
-        io::write_mesh((dir / (buf + job.frames_format)).string(), seq.mesh(f), job.force);
+        std::snprintf(buf, sizeof buf, "/frame%03lld.", static_cast<long long>(f));
+        io::write_mesh(folder.file(stems[i] + buf + job.frames_format), seq.mesh(f), true);
       }
     }
     if (job.write_glb) {
       meshing::GlbOptions glb = job.glb;
       glb.name = s.name;
-      meshing::write_glb(out_path(stems[i], ".glb"), seq, glb, job.force);
+      meshing::write_glb(out_path(stems[i], ".glb"), seq, glb, true);
     }
     if (job.write_vdb) {
-      io::write_level_set(out_path(stems[i], ".vdb"), e.level_set.grid, job.prov, job.force,
+      io::write_level_set(out_path(stems[i], ".vdb"), e.level_set.grid, job.prov, true,
                           {{"name", s.name},
                            {"resolution", grid.resolution},
                            {"voxel_size", e.level_set.voxel_size},
@@ -268,9 +261,10 @@ json run(const Job& job) {
                   {"evaluations", total_evals},
                   {"dense_evaluations", total_dense}};
   const std::string text = summary.dump(2) + "\n";
-  io::write_all(out_path("extract", ".json"), std::vector<char>(text.begin(), text.end()), job.force);
-  io::write_all(out_path("manifest", ".tsv"), std::vector<char>(manifest.begin(), manifest.end()), job.force);
+  io::write_all(out_path("extract", ".json"), std::vector<char>(text.begin(), text.end()), true);
+  io::write_all(out_path("manifest", ".tsv"), std::vector<char>(manifest.begin(), manifest.end()), true);
+  folder.commit();
   return summary;
 }
 
-}  // namespace dnf::extract
+}  // namespace dnf::dictionary

@@ -1,0 +1,169 @@
+// Damage is detected, never trusted or crashed on: our HDF5 superblock check (lookup3 equal to
+// HDF5's own), every byte of a written file flipped in turn, truncation, old-format files and
+// variable-length strings; checksums of our containers; whole-or-nothing output folders.
+#include <hdf5.h>
+
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+
+#include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
+#include "common/io/error.hpp"
+#include "common/io/h5.hpp"
+#include "common/io/random.hpp"
+#include "tests/unit/test_util.hpp"
+
+extern "C" uint32_t H5_checksum_lookup3(const void* key, size_t length, uint32_t initval);
+
+namespace dnf {
+namespace {
+
+std::vector<char> written_file(const std::string& path) {
+  h5::Provenance p;
+  p.format = "dnf.test";
+  p.producer = "io_integrity_test";
+  {
+    h5::Writer w(path, p, true);
+    std::vector<float> big(40000), small = {1, 2, 3};
+    for (size_t i = 0; i < big.size(); ++i) big[i] = float(i % 97) * 0.5f;
+    w.write("big", big.data(), {200, 200});
+    w.write("group/small", small.data(), {3});
+    w.write_strings("names", {"horse", "", "été"});
+    w.set_attr("note", "a text attribute");
+    w.set_attr("numbers", nlohmann::json::array({1, 2, 3}));
+    w.commit();
+  }
+  return io::read_all(path);
+}
+
+// Reads everything the file holds; what a reader could touch.
+void read_everything(const std::vector<char>& bytes) {
+  h5::Reader r(bytes, "damaged.h5");
+  for (const auto& key : r.attr_names("")) r.attr("", key);
+  for (const auto& name : r.datasets()) {
+    if (r.dtype(name) == "string") r.read_strings(name);
+    else r.read_f32(name);
+  }
+}
+
+TEST(Integrity, Lookup3IsHdf5sChecksum) {
+  Rng rng(1);
+  std::vector<uint8_t> data(200);
+  for (auto& b : data) b = uint8_t(rng.next());
+  for (size_t n = 0; n <= data.size(); n += 7)
+    for (uint32_t init : {0u, 12345u}) EXPECT_EQ(io::lookup3(data.data(), n, init), H5_checksum_lookup3(data.data(), n, init)) << n;
+}
+
+TEST(Integrity, WrittenFilesCarryCheckedSuperblocksAndEveryFlipIsCaught) {
+  test::TempDir dir;
+  const std::vector<char> good = written_file(dir.file("a.h5"));
+  ASSERT_NO_THROW(read_everything(good));
+  EXPECT_EQ(static_cast<int>(good[8]), 3);  // superblock version 3: HDF5 1.10 format, checksummed
+  int caught = 0, harmless = 0;
+  for (size_t at = 0; at < good.size(); at += std::max<size_t>(1, good.size() / 1500)) {
+    std::vector<char> bad = good;
+    bad[at] ^= 0x5A;
+    try {
+      read_everything(bad);
+      ++harmless;  // a byte nothing reads (padding, free space)
+    } catch (const InputError&) {
+      ++caught;
+    }
+  }
+  EXPECT_GT(caught, 900) << "harmless " << harmless;
+  // Truncated: refused from the superblock's end-of-file address.
+  std::vector<char> cut(good.begin(), good.begin() + good.size() / 2);
+  try {
+    read_everything(cut);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Integrity, OldFormatFilesAndVariableLengthStringsAreRefused) {
+  test::TempDir dir;
+  // A file in HDF5's default (earliest) format, as dnf4d 0.1 wrote: superblock version 0.
+  const std::string old = dir.file("old.h5");
+  hid_t f = H5Fcreate(old.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  H5Fclose(f);
+  try {
+    h5::Reader r(old);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("superblock version 0"), std::string::npos) << e.what();
+  }
+  // The 1.10 format with a variable-length string attribute (global heap, no checksum).
+  const std::string vlen = dir.file("vlen.h5");
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_LATEST);
+  f = H5Fcreate(vlen.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, H5T_VARIABLE);
+  hid_t sp = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(f, "format", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+  const char* text = "dnf.test";
+  H5Awrite(a, t, &text);
+  H5Aclose(a);
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Fclose(f);
+  H5Pclose(fapl);
+  h5::Reader r(vlen);
+  try {
+    r.attr("", "format");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable-length"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Integrity, Checksum64ChangesWithAnyByte) {
+  std::vector<char> data(1000, 'x');
+  const uint64_t base = io::checksum64(data.data(), data.size());
+  for (size_t i = 0; i < data.size(); i += 37) {
+    data[i] ^= 1;
+    EXPECT_NE(io::checksum64(data.data(), data.size()), base) << i;
+    data[i] ^= 1;
+  }
+  EXPECT_NE(io::checksum64(data.data(), data.size() - 1), base);
+}
+
+TEST(Integrity, OutputFoldersAreWholeOrAbsent) {
+  test::TempDir dir;
+  const std::string out = dir.file("folder");
+  {
+    io::OutputFolder f(out, false);
+    io::write_all(f.file("a.txt"), {'a'}, true);
+    io::write_all(f.file("sub/b.txt"), {'b'}, true);
+    EXPECT_FALSE(test::file_exists(out));  // nothing at the output until commit
+  }
+  EXPECT_FALSE(test::file_exists(out));    // no commit (a failure): no folder, no temporary left
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  {
+    io::OutputFolder f(out, false);
+    io::write_all(f.file("a.txt"), {'a'}, true);
+    f.commit();
+  }
+  EXPECT_TRUE(test::file_exists(out + "/a.txt"));
+  EXPECT_THROW(io::OutputFolder(out, false), Failure);  // exists, no --force
+  {
+    io::OutputFolder f(out, true);
+    io::write_all(f.file("c.txt"), {'c'}, true);
+    f.commit();
+  }
+  EXPECT_FALSE(test::file_exists(out + "/a.txt"));  // --force replaced the whole folder
+  EXPECT_TRUE(test::file_exists(out + "/c.txt"));
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) ++entries;
+  EXPECT_EQ(entries, 1);  // no temporary or old folder left beside it
+  {
+    io::RemoveUnlessKept guard(out + "/c.txt");
+  }
+  EXPECT_FALSE(test::file_exists(out + "/c.txt"));
+}
+
+}  // namespace
+}  // namespace dnf
