@@ -1,0 +1,1 @@
+dnf_program(plan DEPS dnf_plan)
