@@ -10,11 +10,16 @@ JOBS ?= $(shell nproc)
 BIN := $(BUILD)/bin
 CMAKE_FLAGS ?=
 
-# Debian 12 packages the build, the tests and the demo need.
+# Debian 12 packages the build, the tests and the demo need. chromium and blender: the report
+# page's tests open it and import the .glb files. npm (with Debian's Node.js) only where no npm is
+# installed: a Node.js from elsewhere (NodeSource) brings its own and conflicts with Debian's.
 DEB_PACKAGES := cmake g++ make ninja-build pkg-config libtorch-dev libopenblas0-pthread \
   libgoogle-perftools-dev libopenvdb-dev libboost-iostreams-dev python3-imath libopenexr-dev \
   libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
-  libgtest-dev libassimp-dev assimp-testmodels
+  libgtest-dev libassimp-dev assimp-testmodels chromium blender $(if $(shell command -v npm),,npm)
+# npm modules (web/package-lock.json): three.js and esbuild for the report viewer, the glTF
+# validator and playwright-core (drives Debian's chromium; it downloads no browser) for its tests.
+WEB_MODULES := web/node_modules/.package-lock.json
 
 .DEFAULT_GOAL := help
 .PHONY: help deps build test unit cli-test bench clean
@@ -26,7 +31,7 @@ help: ## List the targets
 	@echo
 	@echo "Variables: BUILD=$(BUILD) JOBS=$(JOBS) DATA OUT PRESET SAMPLES FRAMES (see docs/pipeline.md)"
 
-deps: ## Install the Debian packages that are missing (prints what it installs)
+deps: ## Install the Debian packages and npm modules (web/node_modules) that are missing
 	@missing=""; \
 	for p in $(DEB_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' "$$p" 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
@@ -36,6 +41,10 @@ deps: ## Install the Debian packages that are missing (prints what it installs)
 	  sudo=""; [ "$$(id -u)" = 0 ] || sudo=sudo; \
 	  $$sudo apt-get update -qq; \
 	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+	@if [ ! -f $(WEB_MODULES) ] || [ web/package-lock.json -nt $(WEB_MODULES) ]; then \
+	  echo "deps: installing the npm modules of web/package-lock.json into web/node_modules"; \
+	  (cd web && npm ci --no-audit --no-fund --loglevel=error); \
 	fi
 
 $(BUILD)/build.ninja: CMakeLists.txt | deps
