@@ -55,7 +55,7 @@ foreach(cm ${DNF_COMMON_MODULES})
   endif()
 endforeach()
 # Sorted so dependencies between modules are resolvable in a fixed order list.
-set(DNF_MODULE_ORDER geometry nn dictionary diffusion metrics meshing render synth)
+set(DNF_MODULE_ORDER geometry nn dictionary diffusion metrics meshing render synth report)
 foreach(name ${DNF_MODULE_ORDER})
   if(name IN_LIST DNF_OTHER_MODULES)
     add_subdirectory(common/${name})

@@ -1,0 +1,32 @@
+// The HDF5 outputs of a run as the report shows them: provenance (producer, command, config,
+// seed), the loss per epoch that the training stages store and the dictionaries' quality.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace dnf::report {
+
+struct StageFile {
+  std::string path;  // relative to the run folder
+  std::string format, producer, command;
+  nlohmann::json config = nlohmann::json::object();
+  uint64_t seed = 0;
+  std::vector<double> loss;                  // the `loss` dataset; empty when there is none
+  nlohmann::json quality;                    // the `quality` root attribute (null when absent)
+  int similar = 0;                           // further files of the same kind not listed
+};
+
+// Reads one file (InputError when it is not a readable HDF5 file).
+StageFile read_stage_file(const std::string& run_dir, const std::string& relative);
+
+// In pipeline order: one sample file of each kind (samples/*.sdf.h5, *.motion.h5), fields/,
+// dict/, priors/ (*.h5 each, sorted) and generated.h5; whatever exists.
+std::vector<StageFile> read_stage_files(const std::string& run_dir);
+
+// The program name of a `producer` ("fit-shape (dnf4d 0.1.0)" -> "fit-shape").
+std::string program_of(const std::string& producer);
+
+}  // namespace dnf::report

@@ -1,0 +1,1 @@
+dnf_program(report DEPS dnf_report)
