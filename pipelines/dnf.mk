@@ -12,7 +12,9 @@
 #   dicts --train-shape/train-motion--> OUT/priors/shape-prior.h5, OUT/priors/motion-prior.h5
 #   priors --sample--> OUT/generated.h5 --extract--> OUT/generated/*.{anime,glb,vdb}
 #   generated vs test (and train) split --evaluate--> OUT/metrics.json; --render--> OUT/preview.png
-# Every recipe passes --force: make decides when an output is out of date.
+#   all of it --report--> OUT/report/index.html (open it in a browser)
+# Every recipe passes --force: make decides when an output is out of date. Every stage runs
+# through pipelines/stage-time.sh, which appends its time to OUT/logs/stage-times.tsv.
 
 PRESET ?= demo
 OUT ?= runs/$(PRESET)
@@ -49,15 +51,17 @@ PRESET_SECTIONS := mesh_sample sdf_bake shape_field motion_field shape_dict moti
 stamp = $(if $(PRESET_SOURCE),$(OUT)/.preset/$(1).json)
 P := --preset $(PRESET) --seed $(SEED) --force
 T := $(P) --device $(DEVICE)
+# Prefix of every stage's command: runs it and logs its wall-clock seconds for the report.
+TIMED = pipelines/stage-time.sh $(OUT)/logs/stage-times.tsv $@
 
-.PHONY: demo pipeline outputs samples fields dicts priors generate metrics preview manifest
+.PHONY: demo pipeline outputs samples fields dicts priors generate metrics preview report manifest
 
 # ---------------------------------------------------------------------------------------------
 # The built-in data set.
 ifeq ($(strip $(DATA)),)
 DATA_ARG := $(OUT)/data
 $(OUT)/data/manifest.tsv: | $(BIN)/synth-animals
-	$(BIN)/synth-animals --out $(OUT)/data --identities $(IDENTITIES) --motions $(MOTIONS) \
+	$(TIMED) $(BIN)/synth-animals --out $(OUT)/data --identities $(IDENTITIES) --motions $(MOTIONS) \
 	  --frames $(FRAMES) --seed $(SEED) --force
 DATA_DEPS := $(OUT)/data/manifest.tsv
 else
@@ -67,7 +71,7 @@ endif
 
 $(OUT)/manifest.tsv: $(DATA_DEPS)
 	@mkdir -p $(@D)
-	pipelines/manifest.sh $(DATA_ARG) >$@.tmp && mv $@.tmp $@
+	$(TIMED) pipelines/manifest.sh $(DATA_ARG) >$@.tmp && mv $@.tmp $@
 
 # manifest.mk turns the manifest into make variables; make re-reads it when it changes.
 $(OUT)/manifest.mk: $(OUT)/manifest.tsv pipelines/manifest-to-make.awk
@@ -76,7 +80,7 @@ $(OUT)/manifest.mk: $(OUT)/manifest.tsv pipelines/manifest-to-make.awk
 manifest: $(OUT)/manifest.tsv
 
 # Only pipeline goals read the manifest (so `make help` never generates data).
-PIPELINE_GOALS := pipeline outputs samples fields dicts priors generate metrics preview $(OUT)/%
+PIPELINE_GOALS := pipeline outputs samples fields dicts priors generate metrics preview report $(OUT)/%
 ifneq ($(filter $(PIPELINE_GOALS),$(MAKECMDGOALS)),)
 -include $(OUT)/manifest.mk
 ifneq ($(PRESET_SOURCE),)
@@ -99,10 +103,10 @@ MOTION_TRAIN := $(TRAIN_NAMES:%=$(OUT)/samples/%.motion.h5)
 define sequence_rules
 $(OUT)/samples/$(1).sdf.h5: $(SRC_$(1)) $(call stamp,sdf_bake) | $(BIN)/sdf-bake
 	@mkdir -p $$(@D)
-	$(BIN)/sdf-bake $$< -o $$@ $(P) --quiet $(SDF_BAKE_FLAGS)
+	$$(TIMED) $(BIN)/sdf-bake $$< -o $$@ $(P) --quiet $(SDF_BAKE_FLAGS)
 $(OUT)/samples/$(1).motion.h5: $(SRC_$(1)) $(call stamp,mesh_sample) | $(BIN)/mesh-sample
 	@mkdir -p $$(@D)
-	$(BIN)/mesh-sample $$< -o $$@ $(P) --quiet --frames $(FRAMES) $(MESH_SAMPLE_FLAGS)
+	$$(TIMED) $(BIN)/mesh-sample $$< -o $$@ $(P) --quiet --frames $(FRAMES) $(MESH_SAMPLE_FLAGS)
 endef
 $(foreach n,$(ALL_NAMES),$(eval $(call sequence_rules,$(n))))
 
@@ -112,49 +116,49 @@ samples: $(SDF_TRAIN) $(MOTION_TRAIN)
 # Fields, dictionaries and priors learn from the train split only.
 $(OUT)/fields/shape-field.h5: $(SDF_TRAIN) $(call stamp,shape_field) | $(BIN)/fit-shape
 	@mkdir -p $(@D)
-	$(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
+	$(TIMED) $(BIN)/fit-shape $(SDF_TRAIN) -o $@ $(T) $(FIT_SHAPE_FLAGS)
 
 $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(call stamp,motion_field) | $(BIN)/fit-motion
 	@mkdir -p $(@D)
-	$(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
+	$(TIMED) $(BIN)/fit-motion $(MOTION_TRAIN) --shape-field $(OUT)/fields/shape-field.h5 -o $@ $(T) $(FIT_MOTION_FLAGS)
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
 $(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
-	$(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
+	$(TIMED) $(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
 
 $(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict) | $(BIN)/svd-compress
 	@mkdir -p $(@D)
-	$(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
+	$(TIMED) $(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
 
 dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
 
 $(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
 	@mkdir -p $(@D)
-	$(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
+	$(TIMED) $(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
 
 $(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
 	@mkdir -p $(@D)
-	$(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
+	$(TIMED) $(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
 
 priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 
 # ---------------------------------------------------------------------------------------------
 # Generation, meshes, metrics and a preview.
 $(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
-	$(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
+	$(TIMED) $(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
 	  --count $(SAMPLES) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
 
 # extract writes a folder; its manifest marks it complete.
 $(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(call stamp,extract) | $(BIN)/extract
-	$(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
+	$(TIMED) $(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
 	  -o $(@D) $(T) $(EXTRACT_FLAGS)
 
 generate: $(OUT)/generated/manifest.tsv
 
 $(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
-	$(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
+	$(TIMED) $(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
 	  --train $(OUT)/manifest.tsv -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
 
 metrics: $(OUT)/metrics.json
@@ -162,14 +166,21 @@ metrics: $(OUT)/metrics.json
 # Generated animals (first rows) above training animals (last rows), frames across.
 PREVIEW_ROWS ?= 4
 $(OUT)/preview.png: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv | $(BIN)/render
-	$(BIN)/render $$(awk -F'\t' 'NR > 1 {print "$(OUT)/generated/" $$1}' $(OUT)/generated/manifest.tsv | head -n $(PREVIEW_ROWS)) \
+	$(TIMED) $(BIN)/render $$(awk -F'\t' 'NR > 1 {print "$(OUT)/generated/" $$1}' $(OUT)/generated/manifest.tsv | head -n $(PREVIEW_ROWS)) \
 	  $$(awk -F'\t' 'NR > 1 && $$6 == "train" {print $$1}' $(OUT)/manifest.tsv | head -n $(PREVIEW_ROWS)) \
 	  --frames 0:$(FRAMES):3 -o $@ --force
 
 preview: $(OUT)/preview.png
 
+# The page to look at it all; it reads the loss curves, provenance and stage times as well.
+$(OUT)/report/index.html: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv \
+    $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 | $(BIN)/report
+	$(TIMED) $(BIN)/report $(OUT) -o $(@D) --force --quiet
+
+report: $(OUT)/report/index.html
+
 # Everything the pipeline makes (no build step: `make outputs` on an up-to-date run does nothing).
-outputs: $(OUT)/metrics.json $(OUT)/preview.png
+outputs: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/report/index.html
 
 pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
 	@$(MAKE) --no-print-directory outputs
@@ -178,6 +189,7 @@ pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/
 	@echo "  generated animations: $(OUT)/generated/ (.glb for Blender/three.js, .anime, .vdb)"
 	@echo "  preview:              $(OUT)/preview.png (generated rows on top, training rows below)"
 	@echo "  metrics:              $(OUT)/metrics.json"
+	@echo "  report:               $(OUT)/report/index.html (open it in a browser: 3D animals, metrics, curves)"
 
 demo: ## Install, build, generate the built-in animals and run the whole pipeline into runs/demo/
 	@$(MAKE) --no-print-directory pipeline PRESET=demo OUT=runs/demo DATA=

@@ -22,7 +22,7 @@ load helpers
   [ "$(ls "$WORK"/run/logs/samples-*_*.out | wc -l)" -eq "$n" ]
   ls "$WORK"/run/logs/fields-*.out "$WORK"/run/logs/priors-*.out "$WORK"/run/logs/generate-*.out
   for f in fields/shape-field.h5 fields/motion-field.h5 dict/shape-dict.h5 dict/motion-dict.h5 \
-           priors/shape-prior.h5 priors/motion-prior.h5 generated.h5 metrics.json preview.png; do
+           priors/shape-prior.h5 priors/motion-prior.h5 generated.h5 metrics.json preview.png report/index.html; do
     [ -s "$WORK/run/$f" ] || { echo "missing $f"; return 1; }
   done
   [ "$(ls "$WORK"/run/generated/*.glb | wc -l)" -eq 2 ]
