@@ -10,6 +10,7 @@
 #include "common/cli/program.hpp"
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
+#include "common/io/tsv.hpp"
 #include "common/metrics/emd.hpp"
 #include "common/metrics/set_metrics.hpp"
 
@@ -17,23 +18,6 @@ namespace dnf::metrics {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-namespace {
-std::vector<std::string> split_tabs(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == '\t') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-}  // namespace
 
 std::vector<SequenceEntry> list_sequences(const std::string& where, const std::string& split) {
   std::vector<SequenceEntry> out;
@@ -53,7 +37,7 @@ std::vector<SequenceEntry> list_sequences(const std::string& where, const std::s
   if (!in) throw InputError("no such folder or manifest", where);
   std::string line;
   if (!std::getline(in, line)) throw InputError("empty manifest", where);
-  const auto header = split_tabs(line);
+  const auto header = io::split_tabs(line);
   int file_col = -1, split_col = -1, name_col = -1;
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "file") file_col = static_cast<int>(i);
@@ -68,7 +52,7 @@ std::vector<SequenceEntry> list_sequences(const std::string& where, const std::s
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty() || line == "\r") continue;
-    const auto cols = split_tabs(line);
+    const auto cols = io::split_tabs(line);
     if (static_cast<int>(cols.size()) <= std::max({file_col, split_col, name_col}))
       throw InputError("manifest line " + std::to_string(lineno) + " has too few columns", where);
     if (!split.empty() && split_col >= 0 && cols[split_col] != split) continue;

@@ -9,21 +9,13 @@
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
+#include "common/io/tsv.hpp"
 
 namespace dnf::report {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-std::vector<std::string> split_tabs(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, '\t')) out.push_back(cell);
-  if (!line.empty() && line.back() == '\t') out.push_back("");
-  return out;
-}
-
 std::vector<std::string> lines_of(const std::string& path) {
   const std::vector<char> bytes = io::read_all(path);
   std::vector<std::string> lines;
@@ -72,30 +64,12 @@ int64_t to_int(const std::string& s) {
 }
 }  // namespace
 
-Table read_tsv(const std::string& path) {
-  const std::vector<std::string> lines = lines_of(path);
-  if (lines.empty() || lines[0].empty()) throw InputError("no header line", path);
-  Table t;
-  t.header = split_tabs(lines[0]);
-  for (size_t i = 1; i < lines.size(); ++i) {
-    if (lines[i].empty()) continue;
-    const std::vector<std::string> cells = split_tabs(lines[i]);
-    if (cells.size() != t.header.size())
-      throw InputError("line " + std::to_string(i + 1) + " has " + std::to_string(cells.size()) + " columns, the header " +
-                           std::to_string(t.header.size()), path);
-    std::map<std::string, std::string> row;
-    for (size_t k = 0; k < cells.size(); ++k) row[t.header[k]] = cells[k];
-    t.rows.push_back(std::move(row));
-  }
-  return t;
-}
-
 std::vector<StageTime> read_stage_times(const std::string& path, int* skipped) {
   std::vector<StageTime> times;
   int bad = 0;
   for (const std::string& line : lines_of(path)) {
     if (line.empty()) continue;
-    const std::vector<std::string> f = split_tabs(line);
+    const std::vector<std::string> f = io::split_tabs(line);
     char* end = nullptr;
     const double s = f.size() == 3 ? std::strtod(f[2].c_str(), &end) : 0;
     if (f.size() != 3 || f[0].empty() || f[1].empty() || !end || *end != '\0' || !(s >= 0)) {
@@ -134,7 +108,7 @@ RunFolder read_run_folder(const std::string& dir, const std::string& data_dir) {
   const fs::path gen_manifest = run / "generated" / "manifest.tsv";
   int64_t generated_frames = 0;
   if (is_file(gen_manifest)) {
-    const Table t = read_tsv(gen_manifest.string());
+    const io::Table t = io::read_tsv(gen_manifest.string());
     for (const auto& row : t.rows) {
       auto file = row.find("file");
       if (file == row.end()) throw InputError("no file column", gen_manifest.string());
@@ -161,7 +135,7 @@ RunFolder read_run_folder(const std::string& dir, const std::string& data_dir) {
 
   const fs::path manifest = run / "manifest.tsv";
   if (is_file(manifest)) {
-    const Table t = read_tsv(manifest.string());
+    const io::Table t = io::read_tsv(manifest.string());
     int missing = 0;
     for (const auto& row : t.rows) {
       if (row.count("split") && row.at("split") != "train") continue;

@@ -2,7 +2,6 @@
 // manifests, the generated and training animals, the metrics and the stage times. Missing
 // optional pieces are recorded as notes for the page; malformed ones are input errors.
 #pragma once
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,13 +9,6 @@
 #include <nlohmann/json.hpp>
 
 namespace dnf::report {
-
-// A tab-separated file with a header line; rows as column -> value.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-};
-Table read_tsv(const std::string& path);  // InputError on a row whose column count differs
 
 struct StageTime {
   std::string stage, target;

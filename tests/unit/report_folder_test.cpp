@@ -9,6 +9,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
+#include "common/io/tsv.hpp"
 #include "common/meshing/gltf.hpp"
 #include "common/report/report.hpp"
 #include "common/report/run_folder.hpp"
@@ -74,7 +75,7 @@ TEST(ReportFolder, StageTimesKeepTheLastRunOfEachTargetAndSkipBrokenLines) {
 TEST(ReportFolder, TsvRowsMustMatchTheHeader) {
   dnf::test::TempDir tmp;
   write(tmp.file("m.tsv"), "file\tname\na.anime\ta\nb.anime\n");
-  EXPECT_THROW(read_tsv(tmp.file("m.tsv")), dnf::InputError);
+  EXPECT_THROW(dnf::io::read_tsv(tmp.file("m.tsv")), dnf::InputError);
 }
 
 TEST(ReportFolder, FindsTrainingSequencesMovedWithTheRun) {
