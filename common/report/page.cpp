@@ -161,20 +161,8 @@ std::string provenance_section(const PageInput& in) {
   }
   s << "<p class=\"hint\">The root attributes every output stores: the program, its command line, its resolved "
        "options (config) and seed.</p>";
-  std::vector<StageFile> files = in.files;
-  if (in.run->metrics) {
-    const json& m = *in.run->metrics;
-    StageFile f;
-    f.path = "metrics.json";
-    f.format = m.value("format", "");
-    f.producer = m.value("producer", "");
-    f.command = m.value("command", "");
-    f.config = m.value("config", json::object());
-    f.seed = m.contains("seed") && m["seed"].is_number_unsigned() ? m["seed"].get<uint64_t>() : 0;
-    files.push_back(f);
-  }
   std::vector<std::vector<std::string>> rows;
-  for (const StageFile& f : files) {
+  for (const StageFile& f : in.files) {
     std::string file = "<code>" + escape(f.path) + "</code>";
     if (f.similar > 0) file += "<br><span class=\"hint\">and " + std::to_string(f.similar) + " more like it</span>";
     rows.push_back({file, escape(f.producer), std::to_string(f.seed),

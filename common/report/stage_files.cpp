@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/io/h5.hpp"
 
@@ -38,6 +39,26 @@ std::string string_attr(const h5::Reader& r, const std::string& key) {
   const json v = r.attr_or("", key, "");
   return v.is_string() ? v.get<std::string>() : v.dump();
 }
+
+StageFile json_stage_file(const std::string& path, const std::string& relative) {
+  const std::vector<char> bytes = io::read_all(path);
+  json j;
+  try {
+    j = json::parse(bytes.begin(), bytes.end());
+  } catch (const std::exception&) {
+    throw InputError("not valid JSON", path);
+  }
+  if (!j.is_object()) throw InputError("not a JSON object", path);
+  auto text = [&](const char* k) { return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : ""; };
+  StageFile f;
+  f.path = relative;
+  f.format = text("format");
+  f.producer = text("producer");
+  f.command = text("command");
+  if (j.contains("config")) f.config = j["config"];
+  if (j.contains("seed") && j["seed"].is_number_unsigned()) f.seed = j["seed"].get<uint64_t>();
+  return f;
+}
 }  // namespace
 
 std::string program_of(const std::string& producer) {
@@ -46,7 +67,9 @@ std::string program_of(const std::string& producer) {
 }
 
 StageFile read_stage_file(const std::string& run_dir, const std::string& relative) {
-  const h5::Reader r((fs::path(run_dir) / relative).string());
+  const std::string path = (fs::path(run_dir) / relative).string();
+  if (fs::path(relative).extension() == ".json") return json_stage_file(path, relative);
+  const h5::Reader r(path);
   StageFile f;
   f.path = relative;
   f.format = r.format();
@@ -86,7 +109,8 @@ std::vector<StageFile> read_stage_files(const std::string& run_dir) {
   for (const char* folder : {"fields", "dict", "priors"})
     for (const std::string& p : matching(run, folder, ".h5")) files.push_back(read_stage_file(run_dir, p));
   std::error_code ec;
-  if (fs::is_regular_file(run / "generated.h5", ec)) files.push_back(read_stage_file(run_dir, "generated.h5"));
+  for (const char* p : {"generated.h5", "generated/extract.json", "metrics.json"})
+    if (fs::is_regular_file(run / p, ec)) files.push_back(read_stage_file(run_dir, p));
   return files;
 }
 

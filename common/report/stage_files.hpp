@@ -19,11 +19,13 @@ struct StageFile {
   int similar = 0;                           // further files of the same kind not listed
 };
 
-// Reads one file (InputError when it is not a readable HDF5 file).
+// Reads one HDF5 file, or a JSON one (by extension) whose root object has the same provenance
+// fields (extract.json, metrics.json). InputError when it cannot be read as such.
 StageFile read_stage_file(const std::string& run_dir, const std::string& relative);
 
 // In pipeline order: one sample file of each kind (samples/*.sdf.h5, *.motion.h5), fields/,
-// dict/, priors/ (*.h5 each, sorted) and generated.h5; whatever exists.
+// dict/, priors/ (*.h5 each), generated.h5, generated/extract.json and metrics.json; whatever
+// exists.
 std::vector<StageFile> read_stage_files(const std::string& run_dir);
 
 // The program name of a `producer` ("fit-shape (dnf4d 0.1.0)" -> "fit-shape").

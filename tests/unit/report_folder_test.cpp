@@ -48,6 +48,8 @@ struct FakeRun {
     dnf::io::write_all(dir + "/data/box_walk.anime", dnf::io::encode_anime(walking_box(6, 10)), false);
     write(dir + "/manifest.tsv", "file\tname\tidentity\tbody_plan\tmotion\tsplit\n/nowhere/box_walk.anime\tbox_walk\tbox\t-\twalk\ttrain\n"
                                  "/nowhere/box_run.anime\tbox_run\tbox\t-\trun\ttest\n");
+    write(dir + "/generated/extract.json", R"j({"format": "dnf.level-set", "producer": "extract (dnf4d 0.1.0)",
+                                              "command": "extract generated.h5 -o generated", "config": {}})j");
     write(dir + "/logs/stage-times.tsv", "extract\t" + dir + "/generated/manifest.tsv\t2.5\n");
   }
   ReportOptions options(const std::string& out) const {
@@ -103,6 +105,7 @@ TEST(ReportFolder, WritesThePageTheModelsAndTheViewer) {
   EXPECT_NE(page.find("data-model=\"g-sample_0000\""), std::string::npos);
   EXPECT_NE(page.find("<script src=\"models/t-box_walk.glb.js\"></script>"), std::string::npos);
   EXPECT_NE(page.find("<code>generated/manifest.tsv</code>"), std::string::npos);  // stage target, relative
+  EXPECT_NE(page.find("<pre>extract generated.h5 -o generated</pre>"), std::string::npos);  // provenance
   EXPECT_EQ(page.find(run.dir + "/data"), std::string::npos);                      // no absolute paths
   EXPECT_NE(read(out + "/viewer.js").find("dnfReport"), std::string::npos);
   // The generated .glb is shipped byte for byte; the training one is cut to 4 frames.
