@@ -26,3 +26,12 @@ assert_error() {
   [ "$status" -eq "$1" ] || { echo "expected exit $1, got $status: $output"; return 1; }
   [[ "$output" == *"error:"* ]] || { echo "no error line: $output"; return 1; }
 }
+
+# tiny_run DIR: the pipeline's outputs with the tiny preset (3 identities x 2 motions x 8 frames,
+# 2 samples) into DIR under make -j2, for a setup_file; MAKEVARS repeats the settings for later
+# make calls.
+tiny_run() {
+  export MAKEVARS="OUT=$1 PRESET=tiny IDENTITIES=3 MOTIONS=2 FRAMES=8 SAMPLES=2 BUILD=$(dirname "$DNF_BIN")"
+  make -C "$DNF_ROOT" --no-print-directory -j2 outputs $MAKEVARS >"$BATS_FILE_TMPDIR/first.log" 2>&1 ||
+    { tail -n 40 "$BATS_FILE_TMPDIR/first.log" >&3; return 1; }
+}

@@ -5,9 +5,7 @@ load helpers
 # One run for the file: tiny preset, 3 identities x 2 motions x 8 frames, built-in animals.
 setup_file() {
   export RUN="$BATS_FILE_TMPDIR/run"
-  export MAKEVARS="OUT=$RUN PRESET=tiny IDENTITIES=3 MOTIONS=2 FRAMES=8 SAMPLES=2 BUILD=$(dirname "$DNF_BIN")"
-  make -C "$DNF_ROOT" --no-print-directory -j2 outputs $MAKEVARS >"$BATS_FILE_TMPDIR/first.log" 2>&1 ||
-    { tail -n 40 "$BATS_FILE_TMPDIR/first.log" >&3; return 1; }
+  tiny_run "$RUN"
 }
 
 @test "tiny pipeline under make -j2 makes every output" {

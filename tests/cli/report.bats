@@ -7,19 +7,25 @@ load helpers
 # One tiny pipeline run for the file (as pipeline.bats), report included.
 setup_file() {
   export RUN="$BATS_FILE_TMPDIR/run"
-  export MAKEVARS="OUT=$RUN PRESET=tiny IDENTITIES=3 MOTIONS=2 FRAMES=8 SAMPLES=2 BUILD=$(dirname "$DNF_BIN")"
-  make -C "$DNF_ROOT" --no-print-directory -j2 outputs $MAKEVARS >"$BATS_FILE_TMPDIR/make.log" 2>&1 ||
-    { tail -n 40 "$BATS_FILE_TMPDIR/make.log" >&3; return 1; }
+  tiny_run "$RUN"
 }
 
 PAGE_CHECK="node $DNF_ROOT/tests/cli/report-page.js"
 VALIDATE="node $DNF_ROOT/tests/cli/gltf-validate.js"
 TAMPER="$DNF_ROOT/tests/cli/glb_tamper.py"
 
-# A copy of the run's report folder to break.
+# A fresh copy of the run's report folder to break, in ./page; $first is its first generated model.
 copy_report() {
+  rm -rf page
   cp -r "$RUN/report" page
   first=$(basename "$(ls page/models/g-*.glb | head -n 1)" .glb)
+}
+
+# page_check_fails TEXT [OPTIONS]: the page check of ./page fails (exit 1, not a crash) saying TEXT.
+page_check_fails() {
+  run $PAGE_CHECK page/index.html "${@:2}"
+  [ "$status" -eq 1 ] || { echo "exit $status: $output"; return 1; }
+  [[ "$output" == *"$1"* ]] || { echo "no '$1' in: $output"; return 1; }
 }
 
 @test "report --help says what it reads and writes, with an example" {
@@ -197,37 +203,16 @@ PY
 @test "the page check fails on a missing or broken model, and without the viewer" {
   copy_report
   rm "page/models/$first.glb.js"
-  run $PAGE_CHECK page/index.html
-  [ "$status" -eq 1 ] || { echo "$output"; return 1; }
+  page_check_fails "model script did not load"
   [[ "$output" == *"FAIL: console error"*"ERR_FILE_NOT_FOUND"* ]]
-  [[ "$output" == *"model script did not load"* ]]
-
-  rm -r page
-  copy_report
-  python3 "$TAMPER" truncate page "$first"
-  run $PAGE_CHECK page/index.html
-  [ "$status" -eq 1 ] || { echo "$output"; return 1; }
-  [[ "$output" == *"$first: cannot read the .glb"* ]]
-
-  rm -r page
-  copy_report
-  python3 "$TAMPER" frozen page "$first"
-  run $PAGE_CHECK page/index.html
-  [ "$status" -eq 1 ] || { echo "$output"; return 1; }
-  [[ "$output" == *"FAIL: the animal of cell $first does not move"* ]]
-  [ "$(grep -c '^FAIL' <<<"$output")" -eq 1 ]
-
-  rm -r page
-  copy_report
-  python3 "$TAMPER" invisible page "$first"
-  run $PAGE_CHECK page/index.html
-  [ "$status" -eq 1 ] || { echo "$output"; return 1; }
-  [[ "$output" == *"FAIL: cell $first shows no animal"* ]]
-
-  rm -r page
+  for broken in "truncate:$first: cannot read the .glb" "frozen:FAIL: the animal of cell $first does not move" \
+                "invisible:FAIL: cell $first shows no animal"; do
+    copy_report
+    python3 "$TAMPER" "${broken%%:*}" page "$first"
+    page_check_fails "${broken#*:}"
+  done
+  [ "$(grep -c '^FAIL' <<<"$output")" -eq 1 ]  # the other cells still pass
   copy_report
   rm page/viewer.js
-  run $PAGE_CHECK page/index.html --timeout 10
-  [ "$status" -eq 1 ] || { echo "$output"; return 1; }
-  [[ "$output" == *"the viewer did not start"* ]]
+  page_check_fails "the viewer did not start" --timeout 10
 }
