@@ -63,10 +63,16 @@ function pixelStats(before, after) {
 
 const nextFrames = (page) => page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
 
+// The viewer draws cells when they are on screen: each is scrolled into view and given two
+// frames to draw before its picture is taken.
 async function shoot(page, cells) {
-  await nextFrames(page);
   const shots = [];
-  for (const c of cells) shots.push(decodePng(await c.locator('canvas').screenshot()));
+  for (const c of cells) {
+    const canvas = c.locator('canvas');
+    await canvas.scrollIntoViewIfNeeded();
+    await nextFrames(page);
+    shots.push(decodePng(await canvas.screenshot()));
+  }
   return shots;
 }
 

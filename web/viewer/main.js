@@ -83,12 +83,22 @@ async function main() {
   setPlaying(playing);
   setTime(0);
 
+  // Only cells on screen are drawn while the clock runs (a software renderer would crawl through
+  // a long page of them); one scrolled into view is redrawn at once.
+  const visible = new Set();
+  const observer = new IntersectionObserver((entries) => {
+    for (const e of entries) {
+      const c = live.find((x) => x.canvas === e.target);
+      if (e.isIntersecting) visible.add(c); else visible.delete(c);
+    }
+  });
+  for (const c of live) observer.observe(c.canvas);
   const tick = (now) => {
     if (playing) {
       if (last !== undefined) setTime(time + (now - last) / 1000);
       last = now;
     }
-    for (const c of live) if (c.dirty) c.draw(renderer);
+    for (const c of live) if (c.dirty && visible.has(c)) c.draw(renderer);
     requestAnimationFrame(tick);
   };
   // Every cell is drawn once before the page counts as ready.
