@@ -10,6 +10,7 @@
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 #include "common/io/tsv.hpp"
+#include "common/report/stage_files.hpp"
 
 namespace dnf::report {
 namespace fs = std::filesystem;
@@ -33,14 +34,8 @@ bool is_file(const fs::path& p) {
 }
 
 json read_metrics(const std::string& path) {
-  const std::vector<char> bytes = io::read_all(path);
-  json m;
-  try {
-    m = json::parse(bytes.begin(), bytes.end());
-  } catch (const std::exception&) {
-    throw InputError("not valid JSON", path);
-  }
-  if (!m.is_object() || m.value("format", "") != "dnf.metrics")
+  const json m = read_json_object(path);
+  if (m.value("format", "") != "dnf.metrics")
     throw InputError("format is not 'dnf.metrics'", path, "metrics.json is what evaluate writes");
   const std::string version = m.value("format_version", "");
   if (version.empty() || std::atoi(version.c_str()) > 1)

@@ -41,14 +41,7 @@ std::string string_attr(const h5::Reader& r, const std::string& key) {
 }
 
 StageFile json_stage_file(const std::string& path, const std::string& relative) {
-  const std::vector<char> bytes = io::read_all(path);
-  json j;
-  try {
-    j = json::parse(bytes.begin(), bytes.end());
-  } catch (const std::exception&) {
-    throw InputError("not valid JSON", path);
-  }
-  if (!j.is_object()) throw InputError("not a JSON object", path);
+  const json j = read_json_object(path);
   auto text = [&](const char* k) { return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : ""; };
   StageFile f;
   f.path = relative;
@@ -60,6 +53,18 @@ StageFile json_stage_file(const std::string& path, const std::string& relative) 
   return f;
 }
 }  // namespace
+
+json read_json_object(const std::string& path) {
+  const std::vector<char> bytes = io::read_all(path);
+  json j;
+  try {
+    j = json::parse(bytes.begin(), bytes.end());
+  } catch (const std::exception&) {
+    throw InputError("not valid JSON", path);
+  }
+  if (!j.is_object()) throw InputError("not a JSON object", path);
+  return j;
+}
 
 std::string program_of(const std::string& producer) {
   const auto space = producer.find(' ');

@@ -28,6 +28,9 @@ StageFile read_stage_file(const std::string& run_dir, const std::string& relativ
 // exists.
 std::vector<StageFile> read_stage_files(const std::string& run_dir);
 
+// A JSON file whose root is an object (InputError naming the file otherwise).
+nlohmann::json read_json_object(const std::string& path);
+
 // The program name of a `producer` ("fit-shape (dnf4d 0.1.0)" -> "fit-shape").
 std::string program_of(const std::string& producer);
 
