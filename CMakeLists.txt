@@ -94,7 +94,7 @@ foreach(cm ${DNF_COMMON_MODULES})
   endif()
 endforeach()
 # Sorted so dependencies between modules are resolvable in a fixed order list.
-set(DNF_MODULE_ORDER formats geometry nn dictionary diffusion plan metrics meshing render synth)
+set(DNF_MODULE_ORDER formats geometry nn dictionary diffusion plan metrics meshing render synth report)
 if(DNF_MINIMAL)
   set(DNF_MODULE_ORDER formats nn dictionary diffusion plan)
   set(DNF_OTHER_MODULES "")

@@ -67,6 +67,8 @@ class OutputFolder {
   const std::string& path() const { return path_; }
   // Where to write `name` (relative, may contain '/'; sub-folders are created) until commit().
   std::string file(const std::string& name) const;
+  // The temporary folder itself (for writers that lay out their own tree).
+  const std::string& temp_path() const { return temp_; }
   void commit();
 
  private:

@@ -26,7 +26,7 @@ load helpers
   [ "$(cat "$WORK"/run/logs/priors-*.out | grep -c '2 ranks (slurm)')" -eq 2 ] ||
     fail "priors did not run as 2 Slurm tasks: $(cat "$WORK"/run/logs/priors-*.out)"
   for f in fields/shape-field.h5 fields/motion-field.h5 dict/shape-dict.h5 dict/motion-dict.h5 \
-           priors/shape-prior.h5 priors/motion-prior.h5 generated.h5 metrics.json preview.png; do
+           priors/shape-prior.h5 priors/motion-prior.h5 generated.h5 metrics.json preview.png report/index.html; do
     [ -s "$WORK/run/$f" ] || { echo "missing $f"; return 1; }
   done
   [ "$(ls "$WORK"/run/generated/*.glb | wc -l)" -eq 2 ]
