@@ -58,7 +58,7 @@ T := $(P) --device $(DEVICE)
 # Prefix of every stage's command: runs it and logs its wall-clock seconds for the report.
 TIMED = pipelines/stage-time.sh $(OUT)/logs/stage-times.tsv $@
 
-.PHONY: demo pipeline outputs samples fields dicts priors generate metrics preview report manifest
+.PHONY: demo pipeline ablation animate outputs samples fields dicts priors generate metrics preview report manifest
 
 # ---------------------------------------------------------------------------------------------
 # The built-in data set.
@@ -84,13 +84,16 @@ $(OUT)/manifest.mk: $(OUT)/manifest.tsv pipelines/manifest-to-make.awk
 manifest: $(OUT)/manifest.tsv
 
 # Only pipeline goals read the manifest (so `make help` never generates data).
-PIPELINE_GOALS := pipeline outputs samples fields dicts priors generate metrics preview report $(OUT)/%
+PIPELINE_GOALS := pipeline ablation outputs samples fields dicts priors generate metrics preview report $(OUT)/%
+# (Not while animating a mesh: that reads a finished run and must never remake its data.)
 ifneq ($(filter $(PIPELINE_GOALS),$(MAKECMDGOALS)),)
+ifeq ($(ANIMATING),)
 -include $(OUT)/manifest.mk
 ifneq ($(PRESET_SOURCE),)
 PRESET_STAMPS := $(shell pipelines/preset-stamps.sh $(PRESET_SOURCE) $(OUT)/.preset $(PRESET_SECTIONS) || echo "dnf.mk: the preset stamps in $(OUT)/.preset could not be written")
 ifneq ($(PRESET_STAMPS),)
 $(error $(PRESET_STAMPS))
+endif
 endif
 endif
 endif
@@ -129,44 +132,104 @@ $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(ca
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
-$(OUT)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
-	@mkdir -p $(@D)
-	$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $< $(SDF_TRAIN) -o $@ $(T) $(SVD_SHAPE_FLAGS)
+# From the fields to the metrics, for one dictionary variant in folder R = $(1) (svd-compress
+# --variant $(2)): the pipeline's own chain is R = OUT with variant dnf; `make ablation` adds
+# R = OUT/ablation/latent and OUT/ablation/svd, the baselines, on the same fields, samples and
+# split. Everything but the dictionaries' variant is the same.
+define variant_chain
+$(1)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
+	@mkdir -p $$(@D)
+	$$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $$< $(SDF_TRAIN) -o $$@ $(T) --variant $(2) $(SVD_SHAPE_FLAGS)
 
-$(OUT)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict) | $(BIN)/svd-compress
-	@mkdir -p $(@D)
-	$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $< $(MOTION_TRAIN) -o $@ $(T) $(SVD_MOTION_FLAGS)
+$(1)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict) | $(BIN)/svd-compress
+	@mkdir -p $$(@D)
+	$$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $$< $(MOTION_TRAIN) -o $$@ $(T) --variant $(2) $(SVD_MOTION_FLAGS)
 
-dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
+$(1)/priors/shape-prior.h5: $(1)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
+	@mkdir -p $$(@D)
+	$$(TIMED) $(LAUNCH) $(BIN)/train-shape $$< -o $$@ $(T) $(TRAIN_SHAPE_FLAGS)
 
-$(OUT)/priors/shape-prior.h5: $(OUT)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
-	@mkdir -p $(@D)
-	$(TIMED) $(LAUNCH) $(BIN)/train-shape $< -o $@ $(T) $(TRAIN_SHAPE_FLAGS)
+$(1)/priors/motion-prior.h5: $(1)/dict/motion-dict.h5 $(1)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
+	@mkdir -p $$(@D)
+	$$(TIMED) $(LAUNCH) $(BIN)/train-motion $$< --shape $(1)/dict/shape-dict.h5 -o $$@ $(T) $(TRAIN_MOTION_FLAGS)
 
-$(OUT)/priors/motion-prior.h5: $(OUT)/dict/motion-dict.h5 $(OUT)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
-	@mkdir -p $(@D)
-	$(TIMED) $(LAUNCH) $(BIN)/train-motion $< --shape $(OUT)/dict/shape-dict.h5 -o $@ $(T) $(TRAIN_MOTION_FLAGS)
-
-priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
-
-# ---------------------------------------------------------------------------------------------
-# Generation, meshes, metrics and a preview.
-$(OUT)/generated.h5: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
-	$(TIMED) $(BIN)/sample --shape-prior $(OUT)/priors/shape-prior.h5 --motion-prior $(OUT)/priors/motion-prior.h5 \
-	  --count $(SAMPLE_COUNT) --frames $(FRAMES) -o $@ $(T) $(SAMPLE_FLAGS)
+$(1)/generated.h5: $(1)/priors/shape-prior.h5 $(1)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
+	$$(TIMED) $(BIN)/sample --shape-prior $(1)/priors/shape-prior.h5 --motion-prior $(1)/priors/motion-prior.h5 \
+	  --count $$(SAMPLE_COUNT) --frames $(FRAMES) -o $$@ $(T) $(SAMPLE_FLAGS)
 
 # extract writes a folder; its manifest marks it complete.
-$(OUT)/generated/manifest.tsv: $(OUT)/generated.h5 $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5 $(call stamp,extract) | $(BIN)/extract
-	$(TIMED) $(BIN)/extract $< --shape-dict $(OUT)/dict/shape-dict.h5 --motion-dict $(OUT)/dict/motion-dict.h5 \
-	  -o $(@D) $(T) $(EXTRACT_FLAGS)
+$(1)/generated/manifest.tsv: $(1)/generated.h5 $(1)/dict/shape-dict.h5 $(1)/dict/motion-dict.h5 $(call stamp,extract) | $(BIN)/extract
+	$$(TIMED) $(BIN)/extract $$< --shape-dict $(1)/dict/shape-dict.h5 --motion-dict $(1)/dict/motion-dict.h5 \
+	  -o $$(@D) $(T) $(EXTRACT_FLAGS)
 
+$(1)/metrics.json: $(1)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
+	$$(TIMED) $(BIN)/evaluate --generated $(1)/generated --reference $(OUT)/manifest.tsv --split test \
+	  --train $(OUT)/manifest.tsv --frames $(FRAMES) -o $$@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
+endef
+$(eval $(call variant_chain,$(OUT),dnf))
+
+dicts: $(OUT)/dict/shape-dict.h5 $(OUT)/dict/motion-dict.h5
+priors: $(OUT)/priors/shape-prior.h5 $(OUT)/priors/motion-prior.h5
 generate: $(OUT)/generated/manifest.tsv
 
-$(OUT)/metrics.json: $(OUT)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
-	$(TIMED) $(BIN)/evaluate --generated $(OUT)/generated --reference $(OUT)/manifest.tsv --split test \
-	  --train $(OUT)/manifest.tsv --frames $(FRAMES) -o $@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
+# Ablations (the paper's baselines, docs/pipeline.md): latent = diffusion on the auto-decoder
+# codes, decoded by the code-only fields; svd = the fields' truncated SVD without fine-tuning;
+# DNF = the pipeline's own run. One table with intervals: OUT/ablation.md and .csv.
+ABLATION_VARIANTS := latent svd
+$(foreach v,$(ABLATION_VARIANTS),$(eval $(call variant_chain,$(OUT)/ablation/$(v),$(v))))
+
+$(OUT)/ablation.md: $(OUT)/metrics.json $(ABLATION_VARIANTS:%=$(OUT)/ablation/%/metrics.json) | $(BIN)/compare-runs
+	$(BIN)/compare-runs latent=$(OUT)/ablation/latent dict-no-ft=$(OUT)/ablation/svd DNF=$(OUT) \
+	  -o $@ --csv $(OUT)/ablation.csv --json $(OUT)/ablation.json --force
+
+ablation: build ## Train and evaluate the baselines beside the pipeline: one table (OUT/ablation.md, .csv)
+	@$(MAKE) --no-print-directory $(OUT)/ablation.md
+	@echo
+	@cat $(OUT)/ablation.md
 
 metrics: $(OUT)/metrics.json
+
+# ---------------------------------------------------------------------------------------------
+# Animate your own mesh with a finished run: `make animate MESH=horse.obj RUN=runs/x PRESET=...`
+# fits a shape code for the mesh against the run's frozen shape field, its coefficients against
+# the run's frozen dictionary, samples motions for it with the run's motion prior and moves the
+# mesh's OWN vertices by the motion field: the result keeps its faces and vertex order.
+# Outputs in RUN/animate/NAME/animated/ (.glb, .anime); nothing of the run is remade.
+MESH ?=
+RUN ?=
+ANIMATE_RUN = $(or $(RUN),$(OUT))
+ANIMATE_NAME = $(notdir $(basename $(MESH)))
+ANIM = $(ANIMATE_RUN)/animate/$(ANIMATE_NAME)
+ANIMATE_TIMED = pipelines/stage-time.sh $(ANIM)/stage-times.tsv $@
+ifneq ($(strip $(MESH)),)
+$(ANIM)/shape.sdf.h5: $(MESH) | $(BIN)/sdf-bake
+	@mkdir -p $(@D)
+	$(ANIMATE_TIMED) $(BIN)/sdf-bake $< -o $@ $(P) --quiet $(SDF_BAKE_FLAGS)
+
+$(ANIM)/shape-field.h5: $(ANIM)/shape.sdf.h5 $(ANIMATE_RUN)/fields/shape-field.h5 | $(BIN)/fit-shape
+	$(ANIMATE_TIMED) $(BIN)/fit-shape --codes-only --field $(ANIMATE_RUN)/fields/shape-field.h5 $< -o $@ $(T) $(FIT_SHAPE_FLAGS)
+
+$(ANIM)/shape-dict.h5: $(ANIM)/shape-field.h5 $(ANIMATE_RUN)/dict/shape-dict.h5 | $(BIN)/svd-compress
+	$(ANIMATE_TIMED) $(BIN)/svd-compress --dictionary $(ANIMATE_RUN)/dict/shape-dict.h5 --field $< $(ANIM)/shape.sdf.h5 \
+	  -o $@ $(T) $(SVD_SHAPE_FLAGS)
+
+$(ANIM)/generated.h5: $(ANIM)/shape-dict.h5 $(ANIMATE_RUN)/priors/motion-prior.h5 | $(BIN)/sample
+	$(ANIMATE_TIMED) $(BIN)/sample --shapes $< --motion-prior $(ANIMATE_RUN)/priors/motion-prior.h5 --frames $(FRAMES) \
+	  -o $@ $(T) $(SAMPLE_FLAGS)
+
+$(ANIM)/animated/manifest.tsv: $(ANIM)/generated.h5 $(ANIMATE_RUN)/dict/motion-dict.h5 $(MESH) | $(BIN)/extract
+	$(ANIMATE_TIMED) $(BIN)/extract $< --shape-dict $(ANIM)/shape-dict.h5 --motion-dict $(ANIMATE_RUN)/dict/motion-dict.h5 \
+	  --mesh $(MESH) --denormalize $(ANIM)/shape.sdf.h5 --no-vdb -o $(@D) $(T) $(EXTRACT_FLAGS)
+endif
+
+animate: build ## Animate your own mesh with a finished run's motion prior: MESH=horse.obj RUN=runs/x PRESET=...
+	@test -n "$(strip $(MESH))" || { echo "animate: error: give MESH=your-mesh.obj (and RUN=a finished run folder)" >&2; exit 2; }
+	@test -f "$(MESH)" || { echo "animate: error: no such mesh: $(MESH)" >&2; exit 3; }
+	@for f in fields/shape-field.h5 dict/shape-dict.h5 dict/motion-dict.h5 priors/motion-prior.h5; do \
+	  test -f "$(ANIMATE_RUN)/$$f" || { echo "animate: error: $(ANIMATE_RUN) is not a finished run (no $$f)" >&2; exit 3; }; \
+	done
+	@$(MAKE) --no-print-directory ANIMATING=1 $(ANIM)/animated/manifest.tsv
+	@echo "animate: $(ANIM)/animated/ (.glb for Blender/three.js, .anime)"
 
 # Generated animals (first rows) above training animals (last rows), frames across.
 PREVIEW_ROWS ?= 4

@@ -164,7 +164,10 @@ cli::KeyTable compress_keys() {
       cli::integer_key("batch_instances", 1, 1e6, "Instances per step (shape: sequences; motion: sequence-frames)"),
       cli::integer_key("points_per_instance", 1, 1e8, "Samples per instance per step"),
       cli::real_key("clamp", 1e-6, 10, "Shape: SDF clamp of the L1 loss (the loss is divided by it)"),
-      cli::text_key("loss", {"l1", "mse"}, "Motion: position loss")};
+      cli::text_key("loss", {"l1", "mse"}, "Motion: position loss"),
+      cli::real_key("svd_reg", 0, 1e6,
+                    "Weight of the orthogonality penalty keeping the residual out of the kept SVD subspace (0: off, as "
+                    "the released run)")};
   k[9].only_section = "shape_dict";
   k[10].only_section = "motion_dict";
   return k;
@@ -182,6 +185,7 @@ CompressSettings CompressSettings::from_json(const json& s, const std::string& k
     c.residual_init_std = s.at("residual_init_std");
     c.batch_instances = s.at("batch_instances");
     c.points_per_instance = s.at("points_per_instance");
+    c.svd_reg = s.at("svd_reg");
     if (kind == "shape") c.clamp = s.at("clamp");
     if (kind == "motion") c.loss = s.at("loss");
   } catch (const json::exception& e) {
@@ -211,7 +215,24 @@ json report_json(const CompressReport& r) {
 std::string field_kind(const std::string& path) { return formats::field_file_kind(h5::Reader(path)); }
 
 CompressReport svd_compress(const CompressJob& job) {
-  const CompressSettings& s = job.settings;
+  CompressSettings s = job.settings;
+  if (job.variant != "dnf" && job.variant != "svd" && job.variant != "latent")
+    throw UsageError("--variant must be dnf, svd or latent (got " + job.variant + ")");
+  const bool based = !job.dictionary.empty();
+  formats::DictionaryFile base;
+  std::string variant = job.variant;
+  if (based) {
+    if (job.variant != "dnf") throw UsageError("--variant comes from --dictionary (give one of them)");
+    base = formats::read_dictionary_file(job.dictionary);
+    variant = base.variant;
+    s.k = base.k;
+    s.r = base.r;
+  }
+  const bool shared = variant != "dnf";
+  if (shared) {
+    s.r = 0;
+    s.epochs = 0;
+  }
   if (job.samples.empty()) throw UsageError("no sample files given");
   io::check_output_path(job.output, job.force);
   nn::configure_threads(job.threads);
@@ -222,11 +243,33 @@ CompressReport svd_compress(const CompressJob& job) {
   const std::string kind = cfg.kind;
   const bool shape = kind == "shape";
   Data data = read_data(job, field, job.field);
+  if (variant == "latent" && !based)
+    for (const auto& l : cfg.layer_shapes()) s.k = std::max(s.k, std::min(l.out, l.in));
   const int64_t I = static_cast<int64_t>(data.instances.size());
 
   torch::manual_seed(job.seed);
-  DictionaryNetwork net(field.net, s.k, s.r, s.residual_init_std);
-  const auto layout = net->token_layout();
+  DictionaryNetwork net{nullptr};
+  torch::Tensor start_coeffs;  // (Dc): where every instance's coefficients start
+  if (based) {
+    if (base.config.to_json() != cfg.to_json())
+      throw InputError("the dictionary was made from another network than this field's", job.dictionary,
+                       "fit the new instances with fit-shape/fit-motion --codes-only --field of the run");
+    net = DictionaryNetwork(cfg, s.k, s.r);
+    net->load(base.layers);
+    for (auto& p : net->parameters()) p.requires_grad_(false);
+    if (shared) {
+      start_coeffs = torch::from_blob(base.shared_coefficients.data.data(), {net->coeff_dim()}, torch::kFloat32).clone();
+    } else {
+      // The mean of the dictionary's own instances: where the priors saw the coefficients.
+      const int64_t D = base.feature_dim(), C = D - net->coeff_dim();  // [code | coefficients]
+      const torch::Tensor f = torch::from_blob(base.features.data.data(), {base.features.size() / D, D}, torch::kFloat32);
+      start_coeffs = f.narrow(1, C, D - C).mean(0).contiguous().clone();
+    }
+  } else {
+    net = DictionaryNetwork(field.net, s.k, s.r, s.residual_init_std);
+    start_coeffs = net->initial_coefficients();
+  }
+  const auto layout = shared ? formats::code_layout(cfg) : net->token_layout();
   const int64_t Dc = net->coeff_dim();
   {
     std::string e;
@@ -239,8 +282,8 @@ CompressReport svd_compress(const CompressJob& job) {
               std::to_string(formats::layout_size(layout)) + " values; energy kept per layer " + e);
   }
 
-  // Per-instance coefficients (I, Dc), all starting at [log s, 0].
-  torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0).repeat({I, 1}).contiguous();
+  // Per-instance coefficients (I, Dc), all starting at [log s, 0] (or the base dictionary's mean).
+  torch::Tensor coeffs = start_coeffs.unsqueeze(0).repeat({I, 1}).contiguous();
   std::vector<torch::Tensor> codes_v;
   for (const auto& in : data.instances) codes_v.push_back(in.code);
   const torch::Tensor codes = torch::stack(codes_v).to(dev);  // (I, C)
@@ -259,7 +302,7 @@ CompressReport svd_compress(const CompressJob& job) {
 
   // Fine-tune: shared residual factors and per-instance coefficients; U, V^T, bias frozen.
   coeffs.requires_grad_(true);
-  std::vector<torch::Tensor> params = net->parameters();
+  std::vector<torch::Tensor> params = based ? std::vector<torch::Tensor>{} : net->parameters();
   params.push_back(coeffs);
   torch::optim::Adam adam(params, torch::optim::AdamOptions(s.lr));
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
@@ -285,7 +328,7 @@ CompressReport svd_compress(const CompressJob& job) {
   const double row_bytes = nn::detail::field_bytes_per_row(cfg, torch::kFloat32) * (path == EvalPath::kFactorised ? 2 : 1);
   const double fixed_bytes = 16.0 * double(coeffs.numel() + nn::parameter_count(*net)) +
                              (path == EvalPath::kComposed ? 12.0 * composed_values * double(B) : 0.0);
-  const std::vector<torch::Tensor> dense = net->parameters();
+  const std::vector<torch::Tensor> dense = based ? std::vector<torch::Tensor>{} : net->parameters();
   cli::Progress progress("svd-compress", s.epochs);
   const double t0 = cli::now_seconds();
   int64_t steps = 0, evals = 0;
@@ -320,6 +363,8 @@ CompressReport svd_compress(const CompressJob& job) {
         else err = s.loss == "mse" ? (pred - yc).pow(2) : (pred - yc).abs();
         return err.sum() / denominator;
       });
+      // The penalty belongs to the step, not to a micro-batch or a rank: added once, on the root.
+      if (s.svd_reg > 0 && s.r > 0 && !based && runner.is_root()) (s.svd_reg * net->residual_overlap()).backward();
       const auto step = runner.reduce(local, dense, {{coeffs, ids}});
       adam.step();
       ++steps;
@@ -346,6 +391,8 @@ CompressReport svd_compress(const CompressJob& job) {
   out.k = s.k;
   out.r = s.r;
   out.layout = layout;
+  out.variant = variant;
+  if (shared) out.shared_coefficients = nn::to_array(start_coeffs);
   out.layers = net->layers();
   out.names = data.names;
   out.energy = net->energy();
@@ -356,12 +403,10 @@ CompressReport svd_compress(const CompressJob& job) {
     return nn::to_array(shape ? t : t.view({S, data.frames}));
   };
   out.codes = nn::to_array(data.codes);
-  if (shape) {
-    out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu}, 1));
-  } else {
-    out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu.view({S, data.frames, Dc})}, 2));
-    out.shape_codes = nn::to_array(data.shape_codes);
-  }
+  if (shared) out.features = nn::to_array(data.codes);
+  else if (shape) out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu}, 1));
+  else out.features = nn::to_array(torch::cat({data.codes, coeffs_cpu.view({S, data.frames, Dc})}, 2));
+  if (!shape) out.shape_codes = nn::to_array(data.shape_codes);
   out.quality_field = per_instance(e_field.main);
   out.quality_before = per_instance(e_before.main);
   out.quality_after = per_instance(e_after.main);
@@ -385,7 +430,8 @@ CompressReport svd_compress(const CompressJob& job) {
             {"before", rep.error_before},
             {"after", rep.error_after},
             {"instances", I},
-            {"epochs", rep.epochs}};
+            {"epochs", rep.epochs},
+            {"variant", variant}};
   if (shape) {
     q["clamp"] = s.clamp;
     q["sdf_l1"] = {{"field", mean(e_field.raw)}, {"before", mean(e_before.raw)}, {"after", mean(e_after.raw)}};

@@ -30,6 +30,9 @@ struct CompressSettings {
   int64_t batch_instances = 1, points_per_instance = 1;
   double clamp = 0.1;               // shape: SDF clamp; the loss is divided by it
   std::string loss = "l1";          // motion: "l1" | "mse"
+  // Weight of the orthogonality penalty sum_l ||U_l^T R^u_l||^2 + ||V_l^T R^v_l^T||^2 that keeps
+  // the residual out of the kept SVD subspace (described in the paper, off in the released run).
+  double svd_reg = 0;
   static CompressSettings from_json(const nlohmann::json& section, const std::string& kind, const std::string& where);
   double lr_scale(int64_t epoch) const;  // lr_factor ^ floor(epoch / lr_interval)
 };
@@ -44,6 +47,16 @@ struct CompressJob {
   std::string device = "auto";
   CompressSettings settings;
   EvalPath path = EvalPath::kAuto;   // of the training steps
+  // "dnf": the method (per-instance coefficients and a shared residual, fine-tuned). The
+  // ablation baselines keep the coefficients of the shared field, the same for every instance,
+  // and give features of the code alone: "svd" truncates every layer to k components (r = 0,
+  // no fine-tuning); "latent" keeps every component, so the network is the code-only field.
+  std::string variant = "dnf";
+  // New instances against a trained dictionary (make animate): the shared parts (U, V^T, bias,
+  // residual; k, r; variant) come from this dnf.*-dict and stay frozen; only the coefficients of
+  // the field's instances are fine-tuned, starting at the dictionary's mean coefficients. The
+  // field is then a codes-only fit (fit-shape --codes-only) of the same network.
+  std::string dictionary;
   nlohmann::json config;             // the output's `config` attribute
   std::string command;
   nn::CheckpointOptions checkpoint;

@@ -22,6 +22,13 @@ struct Dictionary::Impl {
   std::vector<torch::Tensor> cached_w;
   torch::Device device{torch::kCPU};
 
+  // A feature's per-layer coefficients: after its code, or the file's shared ones when the
+  // features hold only the code.
+  const float* coefficients(const std::vector<float>& feature) const {
+    if (!file.shared_coefficients.data.empty()) return file.shared_coefficients.data.data();
+    return feature.data() + file.config.feature_code_dim();
+  }
+
   torch::Tensor run(const std::vector<float>& codes, const float* coeffs, const float* points, int64_t n) {
     torch::NoGradGuard no_grad;
     DictionaryNetwork& net = this->net;
@@ -108,7 +115,7 @@ std::vector<float> Dictionary::shape_sdf(const std::vector<float>& feature, cons
                      std::to_string(feature_dim()));
   if (n <= 0) return {};
   const std::vector<float> codes(feature.begin(), feature.begin() + code_dim());
-  const torch::Tensor y = impl_->run(codes, feature.data() + code_dim(), points, n);
+  const torch::Tensor y = impl_->run(codes, impl_->coefficients(feature), points, n);
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + n);
 }
 
@@ -126,7 +133,7 @@ std::vector<float> Dictionary::motion_positions(const std::vector<float>& shape,
   if (n <= 0) return {};
   std::vector<float> codes(shape.begin(), shape.begin() + Ls);
   codes.insert(codes.end(), motion_feature.begin(), motion_feature.begin() + code_dim());
-  const torch::Tensor y = impl_->run(codes, motion_feature.data() + code_dim(), points, n);
+  const torch::Tensor y = impl_->run(codes, impl_->coefficients(motion_feature), points, n);
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + 3 * n);
 }
 

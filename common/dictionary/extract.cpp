@@ -150,6 +150,15 @@ json extract(const ExtractJob& job) {
 
   formats::Normalization norm;
   if (!job.denormalize.empty()) norm = formats::read_normalization(h5::Reader(job.denormalize));
+  Mesh own;  // --mesh: the user's mesh in the normalised space
+  if (!job.mesh.empty()) {
+    if (job.denormalize.empty())
+      throw UsageError("--mesh needs --denormalize: the samples file of that mesh (its normalisation)");
+    if (!md) throw UsageError("--mesh needs --motion-dict (it animates the mesh)");
+    own = io::read_sequence(job.mesh).mesh(0);  // a mesh file, or frame 0 of a sequence
+    validate(own, job.mesh);
+    for (auto& v : own.vertices) v = norm.apply(v);
+  }
 
   // Everything goes into a temporary folder (refused before any heavy work when the output
   // folder exists without --force), put in place when complete.
@@ -180,7 +189,15 @@ json extract(const ExtractJob& job) {
         const std::vector<float> p = md->motion_positions(s.motion_shape, s.motion[t], xyz, n);
         std::copy(p.begin(), p.end(), out);
       });
-    meshing::Extracted e = meshing::extract_sequence(shape, frames, grid);
+    meshing::Extracted e;
+    if (job.mesh.empty()) {
+      e = meshing::extract_sequence(shape, frames, grid);
+    } else {
+      const double tm = cli::now_seconds();
+      e.mesh = own;
+      e.sequence = meshing::animate_mesh(own, frames, grid.where);
+      e.motion_seconds = cli::now_seconds() - tm;
+    }
     const auto& st = e.level_set.stats;
     json entry = {{"name", s.name},
                   {"file", stems[i] + ".anime"},
@@ -195,7 +212,8 @@ json extract(const ExtractJob& job) {
                   {"coarse_evaluations", st.coarse_evaluations},
                   {"fine_evaluations", st.fine_evaluations},
                   {"dense_evaluations", st.dense_evaluations},
-                  {"evaluated_fraction", double(st.evaluations) / double(st.dense_evaluations)},
+                  {"evaluated_fraction", st.dense_evaluations > 0 ? double(st.evaluations) / double(st.dense_evaluations) : 0.0},
+                  {"mesh", job.mesh.empty() ? "level set" : job.mesh},
                   {"refined_cells", st.refined_cells},
                   {"coarse_cells", st.coarse_cells},
                   {"active_voxels", st.active_voxels},
@@ -204,7 +222,7 @@ json extract(const ExtractJob& job) {
                   {"motion_seconds", e.motion_seconds}};
     total_evals += st.evaluations;
     total_dense += st.dense_evaluations;
-    if (job.compare_dense && grid.sparse) {
+    if (job.compare_dense && grid.sparse && job.mesh.empty()) {
       meshing::GridOptions dense = grid;
       dense.sparse = false;
       const meshing::SdfGrid g = meshing::evaluate_sdf(shape, dense);
@@ -236,7 +254,7 @@ json extract(const ExtractJob& job) {
       glb.name = s.name;
       meshing::write_glb(out_path(stems[i], ".glb"), seq, glb, true);
     }
-    if (job.write_vdb) {
+    if (job.write_vdb && e.level_set.grid) {
       io::write_level_set(out_path(stems[i], ".vdb"), e.level_set.grid, job.prov, true,
                           {{"name", s.name},
                            {"resolution", grid.resolution},

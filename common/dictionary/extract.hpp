@@ -26,6 +26,10 @@ struct ExtractJob {
   std::string outdir;
   std::string frames_format = "none";  // none | obj | ply
   std::string denormalize;             // a file with the normalisation attributes (mesh-sample output)
+  // Animate this mesh (OBJ/PLY/OFF, the user's own) instead of the shape field's level set: its
+  // vertices, normalised as `denormalize` records, are moved by the motion field of every frame
+  // and mapped back; faces and vertex order stay the file's (make animate).
+  std::string mesh;
   bool compare_dense = false;
   bool write_vdb = true, write_glb = true;
   meshing::GridOptions grid;

@@ -181,6 +181,14 @@ torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes
   return finish(h, x);
 }
 
+torch::Tensor DictionaryNetworkImpl::residual_overlap() const {
+  torch::Tensor total = torch::zeros({}, layers_.empty() ? torch::TensorOptions() : layers_[0]->U.options());
+  if (r_ == 0) return total;
+  for (const auto& L : layers_)
+    total = total + torch::matmul(L->U.t(), L->Ru).pow(2).sum() + torch::matmul(L->Vt, L->Rv.t()).pow(2).sum();
+  return total;
+}
+
 std::vector<formats::DictionaryLayer> DictionaryNetworkImpl::layers() const {
   std::vector<formats::DictionaryLayer> out;
   for (const auto& L : layers_)

@@ -61,6 +61,9 @@ class DictionaryNetworkImpl : public torch::nn::Module {
   int64_t coeff_dim() const;  // sum over layers of k_l + r
   // (coeff_dim) [log s_0 (k_0), rho_0 = 0 (r) | ...]; only set by the field constructor.
   const torch::Tensor& initial_coefficients() const { return init_coeffs_; }
+  // sum_l ||U_l^T R^u_l||_F^2 + ||V_l^T R^v_l^T||_F^2: how much of the residual lies in the kept
+  // SVD subspace (the orthogonality penalty svd_reg weighs; 0 when r = 0).
+  torch::Tensor residual_overlap() const;
   // Per layer: fraction of sum(s^2) kept by the truncation (1 when built from a file).
   const std::vector<double>& energy() const { return energy_; }
   DictionaryLayer layer(size_t l) const { return layers_.at(l); }

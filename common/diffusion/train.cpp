@@ -31,7 +31,9 @@ cli::KeyTable diffusion_keys(bool motion) {
       cli::real_key("weight_decay", 0, 10, "AdamW weight decay"),
       cli::real_key("lr_decay", 1e-6, 1, "Learning-rate factor applied every lr-decay-every epochs"),
       cli::integer_key("lr_decay_every", 1, cli::kMaxEpochs, "Epochs between learning-rate decays"),
-      cli::bool_key("standardize", "Standardise every feature dimension (statistics stored in the prior)")};
+      cli::bool_key("standardize", "Standardise every feature dimension (statistics stored in the prior)"),
+      cli::bool_key("decay_all", "Weight decay on every parameter, as the released run (AdamW(self.parameters())); "
+                                 "false: on the linear weights only, not on biases, LayerNorms and embeddings")};
   if (motion) {
     k.push_back(cli::integer_key("window", 1, 1024, "Frames per training window W"));
     k.push_back(cli::text_key("condition", {"tokens", "latent"},
@@ -69,6 +71,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, con
     s.lr_decay = j.at("lr_decay");
     s.lr_decay_every = j.at("lr_decay_every");
     s.standardize = j.at("standardize");
+    s.decay_all = j.at("decay_all");
     if (motion) {
       s.window = j.at("window");
       s.condition = j.at("condition");
@@ -125,13 +128,14 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
                          double bytes_per_example, DrawFn draw, PredictFn predict, WriteFn write_output,
                          torch::Device device) {
   const TrainSettings& s = job.settings;
-  // Weight decay on the linear weights only; biases, LayerNorms and the learned embeddings are
-  // not decayed (as the reference's configure_optimizers).
+  // The released training decays every parameter (torch.optim.AdamW(self.parameters()));
+  // decay_all = false decays the linear weights only, not biases, LayerNorms and the learned
+  // embeddings (the usual transformer practice, our default for the small presets).
   std::vector<torch::Tensor> decay, no_decay;
   for (const auto& p : net.named_parameters()) {
     const std::string& n = p.key();
     const bool embedding = n == "position" || n == "frame" || n == "condition_position";
-    (p.value().dim() == 2 && !embedding ? decay : no_decay).push_back(p.value());
+    (s.decay_all || (p.value().dim() == 2 && !embedding) ? decay : no_decay).push_back(p.value());
   }
   std::vector<torch::optim::OptimizerParamGroup> groups;
   groups.emplace_back(decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay)));

@@ -25,6 +25,7 @@ struct TrainSettings {
   double lr = 1e-4, weight_decay = 0.01, lr_decay = 0.9;
   int64_t lr_decay_every = 50;
   bool standardize = false;
+  bool decay_all = false;  // weight decay on every parameter (the released run), else linear weights only
   // motion only
   int64_t window = 6;
   std::string condition = "tokens";

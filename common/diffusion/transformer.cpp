@@ -41,6 +41,17 @@ torch::Tensor MlpImpl::forward(const torch::Tensor& x) { return fc2(F::gelu(fc1(
 
 static torch::nn::LayerNorm layer_norm(int64_t w) { return torch::nn::LayerNorm(torch::nn::LayerNormOptions({w})); }
 
+// The reference's initialisation: every linear weight N(0, 0.02^2), biases zero (LayerNorms 1
+// and 0; the positional embeddings are drawn N(0, 0.02^2) where they are made).
+static void init_linear_layers(torch::nn::Module& m) {
+  torch::NoGradGuard no_grad;
+  for (auto& sub : m.modules(/*include_self=*/false))
+    if (auto* lin = sub->as<torch::nn::Linear>()) {
+      lin->weight.normal_(0.0, 0.02);
+      if (lin->bias.defined()) lin->bias.zero_();
+    }
+}
+
 ShapeBlockImpl::ShapeBlockImpl(int64_t width, int64_t heads) {
   norm1 = register_module("norm1", layer_norm(width));
   attn = register_module("attn", Attention(width, heads, width));
@@ -91,6 +102,7 @@ ShapeTransformerImpl::ShapeTransformerImpl(const ShapeModelConfig& c) : config(c
   register_module("blocks", blocks);
   norm_out = register_module("norm_out", layer_norm(w));
   heads = register_module("heads", PieceHeads(c.layout, w));
+  init_linear_layers(*this);
 }
 
 torch::Tensor ShapeTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t) {
@@ -146,6 +158,7 @@ MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : confi
   register_module("blocks", blocks);
   norm_out = register_module("norm_out", layer_norm(w));
   heads = register_module("heads", PieceHeads(c.layout, w));
+  init_linear_layers(*this);
 }
 
 torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,

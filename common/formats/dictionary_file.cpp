@@ -19,11 +19,13 @@ std::string layer_group(size_t l) { return "dictionary/layer" + std::to_string(l
 std::string dictionary_format(const std::string& kind) { return "dnf." + kind + "-dict"; }
 
 void write_dictionary_file(h5::Writer& w, const DictionaryFile& f) {
-  w.set_format(dictionary_format(f.config.kind), "1.0");
+  const bool shared = !f.shared_coefficients.data.empty();
+  w.set_format(dictionary_format(f.config.kind), shared || f.variant != "dnf" ? "1.1" : "1.0");
   json network = f.config.to_json();
   network["k"] = f.k;
   network["r"] = f.r;
   network["ranks"] = f.config.kept_ranks(f.k);
+  if (shared || f.variant != "dnf") network["variant"] = f.variant;
   w.set_attr("network", network.dump());
   w.set_attr("token_layout", layout_to_json(f.layout).dump());
   for (size_t l = 0; l < f.layers.size(); ++l) {
@@ -35,6 +37,7 @@ void write_dictionary_file(h5::Writer& w, const DictionaryFile& f) {
     w.write(g + "Ru", L.Ru);
     w.write(g + "Rv", L.Rv);
   }
+  if (shared) w.write("dictionary/shared_coefficients", f.shared_coefficients);
   w.write("features", f.features);
   w.write("codes", f.codes);
   if (f.config.kind == "motion") w.write("shape_codes", f.shape_codes);
@@ -67,8 +70,15 @@ DictionaryFile read_dictionary_file(const h5::Reader& r, const std::string& kind
   if (f.k < 1 || f.k > kMaxFieldWidth || f.r < 0 || f.r > kMaxFieldWidth)
     throw InputError("dictionary sizes k " + std::to_string(f.k) + ", r " + std::to_string(f.r) + " out of range", where);
   f.ranks = f.config.kept_ranks(f.k);
+  f.variant = net.contains("variant") ? json_get<std::string>(net, "variant", where) : "dnf";
+  if (f.variant != "dnf" && f.variant != "svd" && f.variant != "latent")
+    throw InputError("variant '" + f.variant + "' is not dnf, svd or latent", where);
+  const bool shared = r.has("dictionary/shared_coefficients");
+  if (shared == (f.variant == "dnf"))
+    throw InputError(shared ? "a dnf dictionary with shared coefficients" : "variant " + f.variant + " without shared coefficients",
+                     r.path() + ": dictionary/shared_coefficients");
   f.layout = layout_from_json(r.attr("", "token_layout"), r.path() + ": token_layout");
-  const TokenLayout expected = token_layout(f.config, f.k, f.r);
+  const TokenLayout expected = shared ? code_layout(f.config) : token_layout(f.config, f.k, f.r);
   if (!same_layout(expected, f.layout))
     throw InputError("token_layout " + layout_text(f.layout) + " does not match the network (" + layout_text(expected) + ")",
                      r.path());
@@ -86,6 +96,12 @@ DictionaryFile read_dictionary_file(const h5::Reader& r, const std::string& kind
       for (const auto* a : {&L.U, &L.Vt, &L.bias, &L.Ru, &L.Rv}) check_finite(a->data, r.path() + ": " + g);
       f.layers.push_back(std::move(L));
     }
+  }
+  if (shared) {
+    int64_t C = 0;
+    for (int64_t kl : f.ranks) C += kl + f.r;
+    f.shared_coefficients = r.read_f32("dictionary/shared_coefficients", {C});
+    check_finite(f.shared_coefficients.data, r.path() + ": dictionary/shared_coefficients");
   }
   const int64_t D = layout_size(f.layout);
   f.features = got == "shape" ? r.read_f32("features", {-1, D}) : r.read_f32("features", {-1, -1, D});

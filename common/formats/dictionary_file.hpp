@@ -27,6 +27,10 @@ struct DictionaryFile {
   std::vector<int64_t> ranks;          // k_l per layer
   TokenLayout layout;                  // pieces of one feature
   std::vector<DictionaryLayer> layers;  // empty when read without the network
+  // Set when the features hold only the code (layout = code_layout): every instance's per-layer
+  // coefficients [sigma_l | rho_l] (sum of k_l + r values), as for variant "svd" or "latent".
+  h5::Array<float> shared_coefficients;
+  std::string variant = "dnf";          // "dnf" (fine-tuned), "svd" (truncated, none) or "latent" (full rank)
   h5::Array<float> features;           // (I, D) shape, (I, F, D) motion
   h5::Array<float> codes;              // (I, Ls) shape, (I, F, Lm) motion
   h5::Array<float> shape_codes;        // motion: (I, Ls), the z_s the motion network takes

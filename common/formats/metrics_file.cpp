@@ -24,7 +24,7 @@ nlohmann::json read_metrics_file(const std::string& path) {
   try {
     j = nlohmann::json::parse(bytes.begin(), bytes.end());
   } catch (const nlohmann::json::exception&) {
-    throw InputError("not a JSON document", path);
+    throw InputError("not valid JSON", path);
   }
   if (!j.is_object() || j.value("format", "") != kFormat)
     throw InputError("not a dnf.metrics report", path, "give the output of evaluate");

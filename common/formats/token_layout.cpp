@@ -8,6 +8,8 @@ namespace dnf::formats {
 
 using nlohmann::json;
 
+TokenLayout code_layout(const FieldConfig& c) { return {{"code", c.feature_code_dim(), 0}}; }
+
 TokenLayout token_layout(const FieldConfig& c, int64_t k, int64_t r) {
   TokenLayout t;
   int64_t off = 0;

@@ -21,6 +21,8 @@ using TokenLayout = std::vector<TokenPiece>;
 
 // [code (feature_code_dim) | layer l: k_l + r values for l = 0..depth].
 TokenLayout token_layout(const FieldConfig& c, int64_t k, int64_t r);
+// [code] alone: the features of dictionaries whose coefficients are shared by every instance.
+TokenLayout code_layout(const FieldConfig& c);
 nlohmann::json layout_to_json(const TokenLayout& l);  // [{"name", "length"}, ...]
 // Parses the attribute (object list or its JSON text; offsets recomputed); InputError naming
 // `where` when malformed.

@@ -24,6 +24,10 @@ struct Extracted {
 
 Extracted extract_sequence(const SdfFunction& shape, const std::vector<PointMap>& frames, const GridOptions& opt);
 
+// `mesh` moved by each frame's map (one frame, the mesh itself, when none): its vertex order
+// and faces are kept. Failure naming `where` when a map returns a non-finite position.
+MeshSequence animate_mesh(const Mesh& mesh, const std::vector<PointMap>& frames, const std::string& where);
+
 // normalised = (input - translation) * scale  =>  input = normalised / scale + translation.
 void denormalize(MeshSequence& s, const std::array<double, 3>& translation, double scale);
 

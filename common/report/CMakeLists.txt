@@ -1,6 +1,6 @@
 # The report page (torch-free). Its viewer script is web/viewer/*.js bundled with three.js by
 # esbuild from web/node_modules (make deps installs them: npm ci --prefix web).
-dnf_library(report DEPS dnf_io dnf_cli dnf_meshing nlohmann_json::nlohmann_json)
+dnf_library(report DEPS dnf_io dnf_formats dnf_meshing nlohmann_json::nlohmann_json)
 
 set(web ${CMAKE_SOURCE_DIR}/web)
 set(esbuild ${web}/node_modules/.bin/esbuild)

@@ -9,6 +9,7 @@
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
+#include "common/formats/metrics_file.hpp"
 #include "common/io/tsv.hpp"
 #include "common/report/stage_files.hpp"
 
@@ -31,16 +32,6 @@ std::vector<std::string> lines_of(const std::string& path) {
 bool is_file(const fs::path& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec);
-}
-
-json read_metrics(const std::string& path) {
-  const json m = read_json_object(path);
-  if (m.value("format", "") != "dnf.metrics")
-    throw InputError("format is not 'dnf.metrics'", path, "metrics.json is what evaluate writes");
-  const std::string version = m.value("format_version", "");
-  if (version.empty() || std::atoi(version.c_str()) > 1)
-    throw InputError("format_version '" + version + "' is not one this program reads (1.x)", path);
-  return m;
 }
 
 // The manifest's absolute path, else the same file name in the run's data/ or in `data_dir`.
@@ -95,7 +86,7 @@ RunFolder read_run_folder(const std::string& dir, const std::string& data_dir) {
                      dir, "pass the OUT folder of make pipeline");
 
   if (is_file(run / "metrics.json")) {
-    r.metrics = read_metrics((run / "metrics.json").string());
+    r.metrics = formats::read_metrics_file((run / "metrics.json").string());
   } else {
     r.notes.push_back("No metrics.json yet: evaluate has not run (make metrics).");
   }

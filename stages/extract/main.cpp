@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
       .add_option("--frames-format", job.frames_format, "Also write every frame: none, obj or ply")
       ->check(CLI::IsMember({"none", "obj", "ply"}))
       ->capture_default_str();
+  prog.app()
+      .add_option("--mesh", job.mesh,
+                  "Animate this mesh (OBJ, PLY, OFF, or frame 0 of a sequence) instead of the level set: its own "
+                  "vertices and faces, normalised as --denormalize records (make animate)")
+      ->type_name("PATH");
   prog.app().add_option("--denormalize", job.denormalize,
                         "HDF5 file whose normalization_translation/_scale attributes map meshes back to input space");
   prog.app().add_flag("--dense", dense, "Evaluate every grid point (the comparison path)");

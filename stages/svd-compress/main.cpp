@@ -28,6 +28,18 @@ int main(int argc, char** argv) {
   dnf::nn::add_checkpoint_options(prog, job.checkpoint);
   dnf::nn::add_scale_options(prog, job.scale);
   std::string path = "auto", report;
+  prog.app()
+      .add_option("--variant", job.variant,
+                  "dnf: fine-tuned coefficients and residual (the method); svd / latent (ablation baselines): "
+                  "features of the code alone, every layer the shared field's SVD truncated to k (svd) or "
+                  "whole (latent), no residual, no fine-tuning")
+      ->check(CLI::IsMember({"dnf", "svd", "latent"}))
+      ->capture_default_str();
+  prog.app()
+      .add_option("--dictionary", job.dictionary,
+                  "Fit new instances against this trained dictionary (its shared parts, k, r and variant frozen; "
+                  "only their coefficients are fine-tuned); --field is then their codes-only fit")
+      ->type_name("PATH");
   prog.app().add_option("--report", report, "Also write the run's report as JSON (quality, energy, token layout, speed)")
       ->type_name("PATH");
   prog.app()
@@ -48,6 +60,8 @@ int main(int argc, char** argv) {
     dnf::cli::take_common(prog, job, config);
     config["kind"] = kind;
     config["path"] = path;
+    config["variant"] = job.variant;
+    if (!job.dictionary.empty()) config["dictionary"] = job.dictionary;
     config["field"] = job.field;
     config["inputs"] = job.samples.size();
     job.config = config;

@@ -92,3 +92,126 @@ PY
     [[ "$output" != *"/$stage "* ]] || { echo "$stage rerun: $output"; return 1; }
   done
 }
+
+@test "make ablation trains the baselines on the same fields and prints one table with intervals" {
+  # The shared stages are not run again: only the variants' dictionaries and what follows them.
+  run make -C "$DNF_ROOT" --no-print-directory -n "$RUN/ablation.md" $MAKEVARS
+  [ "$status" -eq 0 ] || fail "$output"
+  for stage in sdf-bake mesh-sample fit-shape fit-motion; do
+    [[ "$output" != *"/$stage "* ]] || fail "$stage rerun for the ablation: $output"
+  done
+  [[ "$output" == *"--variant latent"* && "$output" == *"--variant svd"* ]] || fail "$output"
+  run make -C "$DNF_ROOT" --no-print-directory ablation $MAKEVARS
+  [ "$status" -eq 0 ] || fail "$output"
+  # Printed and written: markdown with the three rows, CSV with a header and three rows.
+  for row in latent dict-no-ft DNF; do
+    grep -q "^| $row |" "$RUN/ablation.md" || fail "no row $row: $(cat "$RUN/ablation.md")"
+    [[ "$output" == *"| $row |"* ]] || fail "row $row not printed"
+  done
+  [ "$(wc -l <"$RUN/ablation.csv")" -eq 4 ]
+  python3 - "$RUN/ablation.json" <<'PY'
+import json, math, sys
+t = json.load(open(sys.argv[1]))
+rows = {r["name"]: r for r in t["rows"]}
+assert set(rows) == {"latent", "dict-no-ft", "DNF"}, rows.keys()
+for name, r in rows.items():
+    for m in ("MMD-CD", "COV-CD", "1-NNA-CD"):
+        v = r["metrics"][m]
+        lo, hi = r["intervals"][m]
+        assert math.isfinite(v) and lo <= v <= hi, (name, m, v, lo, hi)
+    for kind in ("shape", "motion"):
+        q = r["reconstruction"][kind]
+        assert math.isfinite(q["after"]) and q["after"] >= 0, (name, kind, q)
+# latent decodes with the whole code-only field: its error is the field's; no fine-tuning in
+# either baseline; each dictionary says which variant it is.
+for kind in ("shape", "motion"):
+    q = rows["latent"]["reconstruction"][kind]
+    assert abs(q["after"] - q["field"]) <= 1e-4 * max(1.0, q["field"]), q
+    assert rows["dict-no-ft"]["reconstruction"][kind]["after"] == rows["dict-no-ft"]["reconstruction"][kind]["before"]
+    for name, variant in (("latent", "latent"), ("dict-no-ft", "svd"), ("DNF", "dnf")):
+        assert rows[name]["reconstruction"][kind]["variant"] == variant, (name, kind)
+assert set(t["separated"]) >= {"MMD-CD", "COV-CD", "1-NNA-CD"}, t["separated"].keys()
+PY
+}
+
+@test "compare-runs rejects a bad row with exit 2 and a missing run with exit 3" {
+  run compare-runs latent
+  assert_error 2
+  [[ "$output" == *"NAME=RUN_DIR"* ]]
+  run compare-runs a="$BATS_TEST_TMPDIR/nowhere"
+  assert_error 3
+  [[ "$output" == *"nowhere"* ]]
+}
+
+@test "make animate moves a mesh that is not in the training set, keeping its vertices and faces" {
+  # A sequence of the test split (frame 0) and an OBJ from nowhere near the data: an ellipsoid
+  # body written here, with its own vertex order.
+  test_seq=$(awk -F'\t' 'NR > 1 && $6 == "test" {print $1; exit}' "$RUN/manifest.tsv")
+  [ -n "$test_seq" ] || fail "no test sequence in the manifest"
+  [ -f "$test_seq" ] || test_seq="$RUN/data/$(basename "$test_seq")"
+  python3 - blob.obj <<'PY'
+import math, sys
+rings, segs = 10, 16
+with open(sys.argv[1], "w") as f:
+    f.write("v 0 0 0.5\n")
+    for i in range(1, rings):
+        th = math.pi * i / rings
+        for j in range(segs):
+            ph = 2 * math.pi * j / segs
+            f.write("v %.5f %.5f %.5f\n" % (0.9 * math.sin(th) * math.cos(ph), 0.35 * math.sin(th) * math.sin(ph), 0.5 * math.cos(th)))
+    f.write("v 0 0 -0.5\n")
+    last = 1 + (rings - 1) * segs + 1
+    ring = lambda i, j: 2 + (i - 1) * segs + j % segs
+    for j in range(segs):
+        f.write("f 1 %d %d\n" % (ring(1, j), ring(1, j + 1)))
+        f.write("f %d %d %d\n" % (last, ring(rings - 1, j + 1), ring(rings - 1, j)))
+    for i in range(1, rings - 1):
+        for j in range(segs):
+            f.write("f %d %d %d\n" % (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)))
+            f.write("f %d %d %d\n" % (ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)))
+PY
+  for mesh in "$test_seq" "$PWD/blob.obj"; do
+    name=$(basename "${mesh%.*}")
+    run make -C "$DNF_ROOT" --no-print-directory animate MESH="$mesh" RUN="$RUN" PRESET=tiny FRAMES=8 \
+      BUILD="$(dirname "$DNF_BIN")"
+    [ "$status" -eq 0 ] || fail "$output"
+    out="$RUN/animate/$name/animated"
+    [[ "$output" == *"animate: $out/"* ]] || fail "$output"
+    anime=$(ls "$out"/*.anime | head -n 1)
+    [ -s "${anime%.anime}.glb" ] || fail "no .glb in $out"
+    python3 - "$mesh" "$anime" "$BATS_TEST_DIRNAME" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[3])
+from anime_stats import read_anime
+src, out = sys.argv[1], sys.argv[2]
+if src.endswith(".obj"):
+    V, F = [], []
+    for line in open(src):
+        p = line.split()
+        if p and p[0] == "v": V.append(tuple(map(float, p[1:4])))
+        if p and p[0] == "f": F.append(tuple(int(x.split("/")[0]) - 1 for x in p[1:4]))
+    nv, faces, v0 = len(V), [i for f in F for i in f], [c for v in V for c in v]
+else:
+    _, nv, _, X, faces = read_anime(src)
+    v0 = X[0]
+nf, onv, _, Y, ofaces = read_anime(out)
+assert onv == nv, ("vertices", onv, nv)
+assert list(ofaces) == list(faces), "faces differ from the input's"
+assert nf == 8, nf
+lo = [min(v0[k::3]) for k in range(3)]
+hi = [max(v0[k::3]) for k in range(3)]
+diag = sum((h - l) ** 2 for h, l in zip(hi, lo)) ** 0.5
+# Back in the input's space: frame 0 sits where the input does (within the field's motion at t 0).
+c_in = [sum(v0[k::3]) / nv for k in range(3)]
+c_out = [sum(Y[0][k::3]) / nv for k in range(3)]
+assert max(abs(a - b) for a, b in zip(c_in, c_out)) < 0.25 * diag, (c_in, c_out)
+move = max(abs(a - b) for f in range(1, nf) for a, b in zip(Y[f], Y[0]))
+assert move > 1e-3 * diag, ("does not move", move, diag)
+PY
+  done
+  # A run folder that is not finished, and no mesh: clear errors, nothing made.
+  run make -C "$DNF_ROOT" --no-print-directory animate MESH="$PWD/blob.obj" RUN="$PWD/nowhere" BUILD="$(dirname "$DNF_BIN")"
+  [ "$status" -ne 0 ] && [[ "$output" == *"not a finished run"* ]] || fail "$output"
+  run make -C "$DNF_ROOT" --no-print-directory animate RUN="$RUN" BUILD="$(dirname "$DNF_BIN")"
+  [ "$status" -ne 0 ] && [[ "$output" == *"give MESH="* ]] || fail "$output"
+}

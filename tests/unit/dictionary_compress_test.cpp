@@ -13,6 +13,7 @@
 #include "common/cli/program.hpp"
 #include "common/dictionary/compress.hpp"
 #include "common/dictionary/evaluate.hpp"
+#include "common/formats/dictionary_file.hpp"
 #include "common/formats/samples.hpp"
 #include "common/io/error.hpp"
 #include "common/io/h5.hpp"
@@ -224,6 +225,170 @@ TEST(SvdCompress, FullRankZeroEpochsReproducesTheMotionField) {
   const h5::Reader r(dir.file("dict.h5"));
   EXPECT_EQ(r.shape("features"), (h5::Shape{2, F, d.feature_dim()}));
   EXPECT_EQ(r.shape("shape_codes"), (h5::Shape{2, 6}));
+}
+
+TEST(SvdCompress, LatentVariantIsTheCodeOnlyFieldWithFeaturesOfTheCodeAlone) {
+  // The ablation baseline: features = the codes, decoded by the whole field (every SVD
+  // component kept, shared by every instance): the code-only field within float rounding.
+  test::TempDir dir;
+  const auto f = test::make_small_field("motion", 2, 3, 31);
+  write_small_field(f, dir.file("field.h5"));
+  std::vector<std::string> samples;
+  for (int i = 0; i < 2; ++i) {
+    samples.push_back(dir.file("m" + std::to_string(i) + ".h5"));
+    write_motion_samples(samples.back(), f.names[i], 3, 150, i);
+  }
+  CompressJob job = job_for("motion", dir.file("field.h5"), samples, dir.file("latent.h5"));
+  job.variant = "latent";  // the preset's k, r and epochs do not apply
+  const CompressReport rep = svd_compress(job);
+  EXPECT_EQ(rep.epochs, 0);
+  EXPECT_NEAR(rep.error_after, rep.error_field, 1e-6);
+  Dictionary d(dir.file("latent.h5"));
+  ASSERT_EQ(d.feature_dim(), d.code_dim());
+  ASSERT_EQ(d.token_layout().size(), 1u);
+  EXPECT_EQ(d.r(), 0);
+  const int64_t n = 100;
+  const auto pts = random_points(n, 5);
+  double worst = 0;
+  for (int64_t i = 0; i < 2; ++i)
+    for (int64_t t = 0; t < 3; ++t) {
+      const auto zs = d.shape_code(i);
+      const auto feat = d.feature(i, t);
+      std::vector<double> code(zs.begin(), zs.end());
+      code.insert(code.end(), feat.begin(), feat.end());
+      const auto y = d.motion_positions(zs, feat, pts.data(), n);
+      for (int64_t p = 0; p < n; ++p) {
+        const double x[3] = {pts[3 * p], pts[3 * p + 1], pts[3 * p + 2]};
+        const auto ref = f.forward(code, x);
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(y[3 * p + c] - ref[c]));
+      }
+    }
+  EXPECT_LT(worst, 1e-5);
+  const h5::Reader r(dir.file("latent.h5"));
+  EXPECT_EQ(r.shape("features"), (h5::Shape{2, 3, d.code_dim()}));
+  EXPECT_TRUE(r.has("dictionary/shared_coefficients"));
+}
+
+TEST(SvdCompress, SvdVariantTruncatesWithoutFineTuning) {
+  test::TempDir dir;
+  const auto f = test::make_small_field("shape", 3, 1, 21);
+  write_small_field(f, dir.file("field.h5"));
+  std::vector<std::string> samples;
+  const Sdf fs[3] = {sphere, box, torus};
+  for (int i = 0; i < 3; ++i) {
+    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
+  }
+  CompressJob job = job_for("shape", dir.file("field.h5"), samples, dir.file("svd.h5"));
+  job.settings.k = 4;
+  job.variant = "svd";
+  const CompressReport rep = svd_compress(job);
+  EXPECT_EQ(rep.epochs, 0);
+  EXPECT_DOUBLE_EQ(rep.error_after, rep.error_before);
+  // 4 of up to 32 components: another function than the (random, unfitted) field (the unclamped
+  // error: this field saturates the 0.1 clamp almost everywhere, so the clamped one barely moves).
+  EXPECT_GT(std::abs(rep.quality["sdf_l1"]["before"].get<double>() - rep.quality["sdf_l1"]["field"].get<double>()), 1e-3);
+  ASSERT_EQ(rep.energy.size(), 9u);
+  for (size_t l = 0; l + 1 < rep.energy.size(); ++l) EXPECT_LT(rep.energy[l], 0.9) << l;
+  EXPECT_DOUBLE_EQ(rep.energy.back(), 1.0);  // the output layer has rank 1
+  Dictionary d(dir.file("svd.h5"));
+  EXPECT_EQ(d.feature_dim(), 6);
+  EXPECT_EQ(d.k(), 4);
+  EXPECT_EQ(d.r(), 0);
+  const h5::Reader r(dir.file("svd.h5"));
+  EXPECT_EQ(r.version(), "1.1");  // readers of 1.0 files still read 1.0 dictionaries
+}
+
+namespace {
+// sum_l ||U_l^T R^u_l||^2 + ||V_l R^v_l^T||^2 of a written dictionary (what svd_reg penalises).
+double stored_overlap(const std::string& path) {
+  const auto file = formats::read_dictionary_file(path);
+  double total = 0;
+  for (const auto& L : file.layers) {
+    const int64_t out = L.U.shape[0], k = L.U.shape[1], in = L.Vt.shape[1], r = L.Ru.shape[1];
+    for (int64_t a = 0; a < k; ++a)
+      for (int64_t b = 0; b < r; ++b) {
+        double u = 0, v = 0;
+        for (int64_t o = 0; o < out; ++o) u += double(L.U.data[o * k + a]) * L.Ru.data[o * r + b];
+        for (int64_t i = 0; i < in; ++i) v += double(L.Vt.data[a * in + i]) * L.Rv.data[b * in + i];
+        total += u * u + v * v;
+      }
+  }
+  return total;
+}
+}  // namespace
+
+TEST(SvdCompress, OrthogonalityPenaltyKeepsTheResidualOutOfTheKeptSubspace) {
+  // svd_reg > 0 adds svd_reg * residual_overlap to every step: the fine-tuned residual must end
+  // with a clearly smaller component in span(U) / span(V) than without the penalty.
+  test::TempDir dir;
+  const auto f = test::make_small_field("shape", 3, 1, 41);
+  write_small_field(f, dir.file("field.h5"));
+  std::vector<std::string> samples;
+  const Sdf fs[3] = {sphere, box, torus};
+  for (int i = 0; i < 3; ++i) {
+    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
+  }
+  double overlap[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::string out = dir.file("d" + std::to_string(pass) + ".h5");
+    CompressJob job = job_for("shape", dir.file("field.h5"), samples, out);
+    job.settings.k = 4;
+    job.settings.r = 4;
+    job.settings.epochs = 30;
+    job.settings.lr = 1e-2;
+    job.settings.residual_init_std = 0.05;  // start well inside the kept subspace
+    job.settings.svd_reg = pass == 0 ? 0.0 : 10.0;
+    svd_compress(job);
+    overlap[pass] = stored_overlap(out);
+  }
+  std::printf("residual overlap: svd_reg 0 %.4g, svd_reg 10 %.4g\n", overlap[0], overlap[1]);
+  EXPECT_GT(overlap[0], 0);
+  EXPECT_LT(overlap[1], 0.2 * overlap[0]);
+}
+
+TEST(SvdCompress, NewInstancesAgainstATrainedDictionaryKeepItsSharedPartsFrozen) {
+  // make animate: a trained dictionary's U, V^T, bias and residual stay as they are; only the new
+  // instance's coefficients are fine-tuned, from the dictionary's mean, and its error drops.
+  test::TempDir dir;
+  const auto f = test::make_small_field("shape", 3, 1, 51);
+  write_small_field(f, dir.file("field.h5"));
+  std::vector<std::string> samples;
+  const Sdf fs[3] = {sphere, box, torus};
+  for (int i = 0; i < 3; ++i) {
+    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
+  }
+  CompressJob job = job_for("shape", dir.file("field.h5"), samples, dir.file("base.h5"));
+  job.settings.k = 4;
+  job.settings.r = 4;
+  job.settings.epochs = 10;
+  svd_compress(job);
+  CompressJob add = job_for("shape", dir.file("field.h5"), {samples[2]}, dir.file("new.h5"));
+  add.dictionary = dir.file("base.h5");
+  add.settings.epochs = 20;
+  add.settings.lr = 1e-2;
+  const CompressReport rep = svd_compress(add);
+  EXPECT_EQ(rep.instances, 1);
+  EXPECT_LT(rep.error_after, rep.error_before);
+  const auto base = formats::read_dictionary_file(dir.file("base.h5"));
+  const auto out = formats::read_dictionary_file(dir.file("new.h5"));
+  EXPECT_EQ(out.k, base.k);
+  EXPECT_EQ(out.r, base.r);
+  ASSERT_EQ(out.layers.size(), base.layers.size());
+  for (size_t l = 0; l < base.layers.size(); ++l) {
+    EXPECT_EQ(out.layers[l].U.data, base.layers[l].U.data) << l;
+    EXPECT_EQ(out.layers[l].Ru.data, base.layers[l].Ru.data) << l;
+    EXPECT_EQ(out.layers[l].Rv.data, base.layers[l].Rv.data) << l;
+  }
+  EXPECT_EQ(out.names, std::vector<std::string>{f.names[2]});
+  EXPECT_EQ(out.layout.size(), base.layout.size());
+  // Another network than the dictionary's is refused, naming the dictionary.
+  const auto other = test::make_small_field("shape", 3, 1, 52, /*width=*/24);  // same names
+  write_small_field(other, dir.file("other.h5"));
+  add.field = dir.file("other.h5");
+  EXPECT_THROW(svd_compress(add), InputError);
 }
 
 TEST(SvdCompress, FineTunedCoefficientsBeatTheCodeOnlyField) {

@@ -246,3 +246,32 @@ TEST(DiffusionTrain, BadInputsAreRejectedWithInputError) {
   EXPECT_FALSE(test::file_exists(dir.file("p.h5")));
 }
 
+
+TEST(DiffusionTrain, DecayAllDecaysTheLayerNormsToo) {
+  // decay_all (the released run: AdamW over every parameter) shrinks the LayerNorm gains with the
+  // weights; without it they are not decayed and stay near their initial 1.
+  test::TempDir dir;
+  write_features(dir.file("shape.h5"), dir.file("motion.h5"));
+  double mean_gain[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    TrainJob j = tiny_job(dir.file("shape.h5"), dir.file("p" + std::to_string(pass) + ".h5"), false);
+    j.settings.epochs = 20;  // 3 examples, batch 24: one step per epoch
+    j.settings.lr = 1e-2;
+    j.settings.weight_decay = 5;  // a factor 1 - 0.05 per step
+    j.settings.decay_all = pass == 1;
+    train_shape_prior(j);
+    const h5::Reader r(j.output);
+    double sum = 0;
+    int64_t n = 0;
+    for (const auto& name : r.datasets()) {
+      if (name.find("norm") == std::string::npos || name.size() < 7 || name.substr(name.size() - 6) != "weight")
+        continue;
+      for (float v : r.read_f32(name).data) sum += v, ++n;
+    }
+    ASSERT_GT(n, 0) << "no LayerNorm weights found in the prior";
+    mean_gain[pass] = sum / n;
+  }
+  std::printf("mean LayerNorm gain after 20 steps: decay_all false %.3f, true %.3f\n", mean_gain[0], mean_gain[1]);
+  EXPECT_GT(mean_gain[0], 0.75);
+  EXPECT_LT(mean_gain[1], 0.6);
+}

@@ -1,0 +1,176 @@
+// Tables comparing runs (see compare.hpp).
+#include "common/metrics/compare.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "common/formats/dictionary_file.hpp"
+#include "common/formats/metrics_file.hpp"
+#include "common/io/error.hpp"
+
+namespace dnf::metrics {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Metric name, the factor it is shown with, the unit text.
+struct Column {
+  const char* key;
+  double scale;
+  const char* label;
+};
+const Column kColumns[] = {{"MMD-CD", 1e3, "MMD-CD x1e3"}, {"COV-CD", 100, "COV-CD %"}, {"1-NNA-CD", 100, "1-NNA-CD %"},
+                           {"MMD-EMD", 1e2, "MMD-EMD x1e2"}, {"COV-EMD", 100, "COV-EMD %"},
+                           {"1-NNA-EMD", 100, "1-NNA-EMD %"}};
+
+json dictionary_quality(const std::string& path, const std::string& kind) {
+  if (!fs::exists(path)) return nullptr;
+  const formats::DictionaryFile d = formats::read_dictionary_file(path, kind, /*with_network=*/false);
+  json q = d.quality;
+  q["variant"] = d.variant;
+  return q;
+}
+
+std::string fmt(double v, int decimals) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+}  // namespace
+
+json compare_runs(const std::vector<RunRow>& runs) {
+  if (runs.empty()) throw UsageError("no runs to compare");
+  json rows = json::array();
+  std::vector<std::string> present;
+  for (const auto& run : runs) {
+    const std::string mpath = (fs::path(run.dir) / "metrics.json").string();
+    if (!fs::exists(mpath)) throw InputError("no metrics.json in the run folder (run its pipeline first)", run.dir);
+    const json m = formats::read_metrics_file(mpath);
+    json row = {{"name", run.name}, {"dir", run.dir}};
+    for (const auto& c : kColumns) {
+      if (!m.contains(c.key)) continue;
+      row["metrics"][c.key] = m[c.key];
+      if (m.contains("intervals") && m["intervals"].contains(c.key)) row["intervals"][c.key] = m["intervals"][c.key];
+    }
+    row["counts"] = m.value("counts", json::object());
+    if (m.contains("motion")) {
+      row["amplitude_ratio"] = m["motion"].value("amplitude_ratio", 0.0);
+      row["step_ratio"] = m["motion"].value("step_ratio", 0.0);
+    }
+    const std::string dict = (fs::path(run.dir) / "dict").string();
+    const json qs = dictionary_quality(dict + "/shape-dict.h5", "shape");
+    const json qm = dictionary_quality(dict + "/motion-dict.h5", "motion");
+    if (!qs.is_null()) row["reconstruction"]["shape"] = qs;
+    if (!qm.is_null()) row["reconstruction"]["motion"] = qm;
+    rows.push_back(row);
+  }
+  // A metric is shown when every row has it.
+  for (const auto& c : kColumns) {
+    bool all = true;
+    for (const auto& r : rows) all = all && r.contains("metrics") && r["metrics"].contains(c.key);
+    if (all) present.push_back(c.key);
+  }
+  // Which pairs of rows a metric separates: their intervals do not overlap.
+  json separated = json::object();
+  for (const auto& key : present) {
+    json pairs = json::array();
+    for (size_t a = 0; a < rows.size(); ++a)
+      for (size_t b = a + 1; b < rows.size(); ++b) {
+        if (!rows[a].contains("intervals") || !rows[b].contains("intervals") || !rows[a]["intervals"].contains(key) ||
+            !rows[b]["intervals"].contains(key))
+          continue;
+        const json ia = rows[a]["intervals"][key], ib = rows[b]["intervals"][key];
+        const bool apart = ia[1].get<double>() < ib[0].get<double>() || ib[1].get<double>() < ia[0].get<double>();
+        pairs.push_back({{"rows", {rows[a]["name"], rows[b]["name"]}}, {"separated", apart}});
+      }
+    separated[key] = pairs;
+  }
+  return {{"rows", rows}, {"metrics", present}, {"separated", separated}};
+}
+
+namespace {
+const Column& column(const std::string& key) {
+  for (const auto& c : kColumns)
+    if (key == c.key) return c;
+  throw std::logic_error("unknown metric column " + key);
+}
+
+std::string cell(const json& row, const std::string& key, bool with_interval) {
+  const Column& c = column(key);
+  const int dec = c.scale == 100 ? 1 : 3;
+  std::string t = fmt(row["metrics"][key].get<double>() * c.scale, dec);
+  if (with_interval && row.contains("intervals") && row["intervals"].contains(key))
+    t += " [" + fmt(row["intervals"][key][0].get<double>() * c.scale, dec) + ", " +
+         fmt(row["intervals"][key][1].get<double>() * c.scale, dec) + "]";
+  return t;
+}
+
+std::string recon(const json& row, const std::string& kind) {
+  if (!row.contains("reconstruction") || !row["reconstruction"].contains(kind)) return "";
+  const json& q = row["reconstruction"][kind];
+  return q.contains("after") ? fmt(q["after"].get<double>(), 5) : "";
+}
+
+std::string ratio(const json& row, const char* key) { return row.contains(key) ? fmt(row[key].get<double>(), 2) : ""; }
+}  // namespace
+
+std::string comparison_markdown(const json& t) {
+  std::string s = "| method |";
+  for (const auto& k : t["metrics"]) s += " " + std::string(column(k).label) + " |";
+  s += " shape recon. | motion recon. | amplitude / ref | step / ref |\n|---|";
+  for (size_t i = 0; i < t["metrics"].size() + 4; ++i) s += "---|";
+  s += "\n";
+  for (const auto& r : t["rows"]) {
+    s += "| " + r["name"].get<std::string>() + " |";
+    for (const auto& k : t["metrics"]) s += " " + cell(r, k, true) + " |";
+    s += " " + recon(r, "shape") + " | " + recon(r, "motion") + " | " + ratio(r, "amplitude_ratio") + " | " +
+         ratio(r, "step_ratio") + " |\n";
+  }
+  const json& first = t["rows"][0];
+  if (first.contains("counts"))
+    s += "\n" + std::to_string(first["counts"].value("generated", 0)) + " generated vs " +
+         std::to_string(first["counts"].value("reference", 0)) +
+         " reference sequences; [lo, hi] = 95% bootstrap interval; reconstruction = the dictionary's mean error "
+         "on its training instances (shape: clamped SDF L1 / clamp; motion: position L1).\n";
+  std::string apart;
+  for (auto it = t["separated"].begin(); it != t["separated"].end(); ++it)
+    for (const auto& p : it.value())
+      if (p["separated"].get<bool>())
+        apart += (apart.empty() ? "" : "; ") + it.key() + ": " + p["rows"][0].get<std::string>() + " vs " +
+                 p["rows"][1].get<std::string>();
+  s += apart.empty() ? "No two rows are separated by any metric at this set size (their intervals overlap).\n"
+                     : "Separated (intervals apart): " + apart + ".\n";
+  return s;
+}
+
+std::string comparison_csv(const json& t) {
+  std::string s = "method";
+  for (const auto& k : t["metrics"]) {
+    const std::string key = k;
+    s += "," + key + "," + key + "_lo," + key + "_hi";
+  }
+  s += ",shape_reconstruction,motion_reconstruction,amplitude_ratio,step_ratio\n";
+  auto num = [](const json& v) { return fmt(v.get<double>(), 8); };
+  for (const auto& r : t["rows"]) {
+    s += r["name"].get<std::string>();
+    for (const auto& k : t["metrics"]) {
+      s += "," + num(r["metrics"][k]);
+      const bool ci = r.contains("intervals") && r["intervals"].contains(k);
+      s += "," + (ci ? num(r["intervals"][k][0]) : std::string()) + "," + (ci ? num(r["intervals"][k][1]) : std::string());
+    }
+    auto q = [&](const std::string& kind) {
+      return r.contains("reconstruction") && r["reconstruction"].contains(kind) && r["reconstruction"][kind].contains("after")
+                 ? num(r["reconstruction"][kind]["after"])
+                 : std::string();
+    };
+    s += "," + q("shape") + "," + q("motion") + "," + (r.contains("amplitude_ratio") ? num(r["amplitude_ratio"]) : "") +
+         "," + (r.contains("step_ratio") ? num(r["step_ratio"]) : "") + "\n";
+  }
+  return s;
+}
+
+}  // namespace dnf::metrics

@@ -1,0 +1,1 @@
+dnf_program(compare-runs DEPS dnf_metrics)
