@@ -13,7 +13,10 @@ fi
 for b in "${benches[@]}"; do
   name=$(basename "$b")
   echo "bench: $name"
-  "$b" >"$build/bench/$name.json.tmp"
-  mv "$build/bench/$name.json.tmp" "$build/bench/$name.json"
-  echo "bench: wrote $build/bench/$name.json"
+  # The reference harness's workloads: one JSON line per workload.
+  out="$build/bench/$name.json"
+  [ "$name" = reference_workloads_bench ] && out="$build/bench/reference-workloads.jsonl"
+  "$b" >"$out.tmp"
+  mv "$out.tmp" "$out"
+  echo "bench: wrote $out"
 done

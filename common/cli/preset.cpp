@@ -48,7 +48,7 @@ PresetOptions::PresetOptions(Program& prog, std::string section, KeyTable keys, 
     if (bar > start) sections_.push_back(section_.substr(start, bar - start));
     start = bar + 1;
   }
-  prog.app().add_option("--preset", preset_, "Settings preset: paper, demo, tiny or a JSON file")->capture_default_str();
+  prog.app().add_option("--preset", preset_, "Settings preset: paper, demo, real, tiny or a JSON file")->capture_default_str();
   for (auto& k : keys) {
     auto e = std::make_unique<Entry>();
     e->key = std::move(k);

@@ -13,6 +13,7 @@
 #include "common/io/error.hpp"
 #include "common/io/random.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/field.hpp"
 #include "common/nn/tensor_io.hpp"
 
 namespace dnf::diffusion {
@@ -25,6 +26,7 @@ SampleReport sample(const SampleJob& job) {
   io::check_output_path(job.output, job.force);
   if (job.frames < 1) throw UsageError("--frames must be >= 1");
   if (job.steps < 1) throw UsageError("--steps must be >= 1");
+  c10::InferenceMode inference;  // no autograd bookkeeping anywhere in sampling
   if (job.batch < 1) throw UsageError("--batch must be >= 1");
   if (job.context_mode != "auto" && job.context_mode != "renoise" && job.context_mode != "clean")
     throw UsageError("--context-mode must be auto, renoise or clean, not '" + job.context_mode + "'");
@@ -55,6 +57,7 @@ SampleReport sample(const SampleJob& job) {
     const auto steps = sch.strided(job.steps);
     sp.net->to(device);
     sp.net->eval();
+    sp.net->set_compute_type(nn::compute_type_for(job.precision, device));
     const Standardizer st = sp.stats.to(device);
     const int64_t D = layout_size(shape_layout);
     std::vector<torch::Tensor> parts;
@@ -86,6 +89,7 @@ SampleReport sample(const SampleJob& job) {
   const auto steps = sch.strided(job.steps);
   mp.net->to(device);
   mp.net->eval();
+  mp.net->set_compute_type(nn::compute_type_for(job.precision, device));
   ContextMode mode = mp.config.clean_context ? ContextMode::clean : ContextMode::renoise;
   if (job.context_mode == "renoise") mode = ContextMode::renoise;
   else if (job.context_mode == "clean") {

@@ -13,6 +13,7 @@
 #include "common/io/error.hpp"
 #include "common/nn/checkpoint.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/field.hpp"
 #include "common/nn/step.hpp"
 
 namespace dnf::diffusion {
@@ -33,7 +34,10 @@ cli::KeyTable diffusion_keys(bool motion) {
       cli::integer_key("lr_decay_every", 1, cli::kMaxEpochs, "Epochs between learning-rate decays"),
       cli::bool_key("standardize", "Standardise every feature dimension (statistics stored in the prior)"),
       cli::bool_key("decay_all", "Weight decay on every parameter, as the released run (AdamW(self.parameters())); "
-                                 "false: on the linear weights only, not on biases, LayerNorms and embeddings")};
+                                 "false: on the linear weights only, not on biases, LayerNorms and embeddings"),
+      cli::text_key("precision", {"fp32", "bf16", "auto"},
+                    "Matrix products of the transformer: fp32, bf16 (autocast; LayerNorm, softmax, attention, heads, "
+                    "weights and AdamW state in fp32) or auto (bf16 where the CPU or GPU has native bf16)")};
   if (motion) {
     k.push_back(cli::integer_key("window", 1, 1024, "Frames per training window W"));
     k.push_back(cli::text_key("condition", {"tokens", "latent"},
@@ -52,7 +56,9 @@ cli::KeyTable diffusion_keys(bool motion) {
 cli::KeyTable sample_keys() {
   return {cli::integer_key("steps", 1, 100000, "DDIM steps (a strided subset of the prior's diffusion steps)"),
           cli::integer_key("context", 0, 1023, "Out-painting context frames c (each pass adds window - c frames)"),
-          cli::frames_key(1, "Frames per generated sequence T")};
+          cli::frames_key(1, "Frames per generated sequence T"),
+          cli::text_key("precision", {"fp32", "bf16", "auto"},
+                        "Matrix products of the priors while sampling: fp32, bf16 or auto (bf16 where native)")};
 }
 
 TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, const std::string& where) {
@@ -72,6 +78,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, con
     s.lr_decay_every = j.at("lr_decay_every");
     s.standardize = j.at("standardize");
     s.decay_all = j.at("decay_all");
+    s.precision = j.at("precision");
     if (motion) {
       s.window = j.at("window");
       s.condition = j.at("condition");
@@ -229,6 +236,7 @@ TrainReport train_shape_prior(const TrainJob& job) {
   torch::manual_seed(job.seed);
   prior.net = ShapeTransformer(prior.config);
   prior.net->to(device);
+  prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
   const Schedule sch = prior.diffusion.schedule();
   const torch::Tensor x_all = prior.stats.apply(data.features).to(device);  // (I, D)
 
@@ -291,6 +299,7 @@ TrainReport train_motion_prior(const TrainJob& job) {
   torch::manual_seed(job.seed);
   prior.net = MotionTransformer(prior.config);
   prior.net->to(device);
+  prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
   const Schedule sch = prior.diffusion.schedule();
   const torch::Tensor x_all = prior.stats.apply(motion.features).to(device);  // (I, F, D)
   const torch::Tensor c_all = prior.condition_stats.apply(cond).to(device);    // (I, Dc)

@@ -26,6 +26,7 @@ struct TrainSettings {
   int64_t lr_decay_every = 50;
   bool standardize = false;
   bool decay_all = false;  // weight decay on every parameter (the released run), else linear weights only
+  std::string precision = "fp32";  // the transformer's matrix products: fp32 | bf16 | auto (nn::compute_type_for)
   // motion only
   int64_t window = 6;
   std::string condition = "tokens";
@@ -66,6 +67,7 @@ TrainReport train_motion_prior(const TrainJob& job);
 struct SampleJob {
   std::string shape_prior, motion_prior, output;
   int64_t count = 4, frames = 16, steps = 50, context = 2, batch = 64;
+  std::string precision = "fp32";  // of the priors' matrix products: fp32 | bf16 | auto
   // How out-painting fills the context slots: "renoise" (supplement sec. 1.3), "clean" (needs a prior trained
   // with --context-training > 0) or "auto" (clean when the prior was trained for it).
   std::string context_mode = "auto";

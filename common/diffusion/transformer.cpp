@@ -3,9 +3,55 @@
 
 #include <cmath>
 
+#include <ATen/autocast_mode.h>
+
 namespace dnf::diffusion {
 
 namespace F = torch::nn::functional;
+
+namespace {
+// Autocast to `type` on `device` for the scope (nothing for float32); `off` switches an
+// enclosing autocast off instead (the output heads stay in float32). Restores the state it found.
+class AutocastScope {
+ public:
+  AutocastScope(torch::ScalarType type, const torch::Device& device, bool off = false)
+      : active_(off || type == torch::kBFloat16), cuda_(device.is_cuda()) {
+    if (!active_) return;
+    was_ = cuda_ ? at::autocast::is_enabled() : at::autocast::is_cpu_enabled();
+    dtype_ = cuda_ ? at::autocast::get_autocast_gpu_dtype() : at::autocast::get_autocast_cpu_dtype();
+    if (!off) {
+      if (cuda_) at::autocast::set_autocast_gpu_dtype(type);
+      else at::autocast::set_autocast_cpu_dtype(type);
+      at::autocast::increment_nesting();
+    }
+    set(!off);
+  }
+  ~AutocastScope() {
+    if (!active_) return;
+    set(was_);
+    if (cuda_) at::autocast::set_autocast_gpu_dtype(dtype_);
+    else at::autocast::set_autocast_cpu_dtype(dtype_);
+    if (nested_ && at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
+  }
+  AutocastScope(const AutocastScope&) = delete;
+  AutocastScope& operator=(const AutocastScope&) = delete;
+
+ private:
+  void set(bool on) {
+    if (cuda_) at::autocast::set_enabled(on);
+    else at::autocast::set_cpu_enabled(on);
+    if (on && !nested_) nested_ = true;
+  }
+  bool active_, cuda_, was_ = false, nested_ = false;
+  torch::ScalarType dtype_ = torch::kFloat32;
+};
+
+// The output heads in float32 whatever the scope's autocast.
+torch::Tensor float_heads(PieceHeads& heads, const torch::Tensor& tokens) {
+  AutocastScope off(torch::kFloat32, tokens.device(), /*off=*/true);
+  return heads(tokens.to(torch::kFloat32));
+}
+}  // namespace
 
 torch::Tensor timestep_token(const torch::Tensor& t) {
   // In double: w_i t reaches 2^20 * 500, where float would lose the phase entirely.
@@ -24,11 +70,20 @@ AttentionImpl::AttentionImpl(int64_t width, int64_t heads_, int64_t kv_dim) : he
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& ctx) {
   const int64_t b = x.size(0), n = x.size(1), m = ctx.size(1), w = x.size(2), dh = w / heads;
+  // One key (the reference's latent condition): softmax over it is exactly 1, so every query
+  // gets its value; q and k do not change the result (nor get a gradient, as in the full form).
+  if (m == 1) return out(v(ctx)).expand({b, n, w});
   auto qh = q(x).view({b, n, heads, dh}).transpose(1, 2);    // (B, H, N, dh)
   auto kh = k(ctx).view({b, m, heads, dh}).transpose(1, 2);  // (B, H, M, dh)
   auto vh = v(ctx).view({b, m, heads, dh}).transpose(1, 2);
-  auto att = torch::softmax(torch::matmul(qh, kh.transpose(-2, -1)) / std::sqrt(double(dh)), -1);
-  auto y = torch::matmul(att, vh).transpose(1, 2).reshape({b, n, w});
+  torch::Tensor y;
+  {
+    // The attention products in float32 (few FLOPs; libtorch's CPU bf16 batched products are slow).
+    AutocastScope off(torch::kFloat32, x.device(), /*off=*/true);
+    const auto f = [](const torch::Tensor& t) { return t.to(torch::kFloat); };
+    auto att = torch::softmax(torch::matmul(f(qh), f(kh).transpose(-2, -1)) / std::sqrt(double(dh)), -1);
+    y = torch::matmul(att, f(vh)).transpose(1, 2).reshape({b, n, w});
+  }
   return out(y);
 }
 
@@ -74,7 +129,7 @@ torch::Tensor PieceProjectionImpl::forward(const torch::Tensor& f) {
   std::vector<torch::Tensor> tokens;
   int64_t at = 0;
   for (size_t i = 0; i < layout.size(); ++i) {
-    tokens.push_back(proj[i]->as<torch::nn::Linear>()->forward(f.narrow(-1, at, layout[i].length)));
+    tokens.push_back(proj[i]->as<torch::nn::Linear>()->forward(f.narrow(-1, at, layout[i].length).contiguous()));
     at += layout[i].length;
   }
   return torch::stack(tokens, -2);
@@ -106,11 +161,12 @@ ShapeTransformerImpl::ShapeTransformerImpl(const ShapeModelConfig& c) : config(c
 }
 
 torch::Tensor ShapeTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t) {
+  AutocastScope scope(compute, position.device());
   auto tok = torch::cat({pieces(x_t), time(timestep_token(t)).unsqueeze(1)}, 1);  // (B, P+1, w)
-  auto x = norm_in(tok) + position;
+  auto x = norm_in(tok.to(torch::kFloat)) + position;  // the residual stream is float32
   for (const auto& b : *blocks) x = b->as<ShapeBlock>()->forward(x);
   x = norm_out(x);
-  return heads(x.narrow(1, 0, int64_t(config.layout.size())));
+  return float_heads(heads, x.narrow(1, 0, int64_t(config.layout.size())));
 }
 
 MotionBlockImpl::MotionBlockImpl(int64_t width, int64_t heads, int64_t kv_dim) {
@@ -163,18 +219,19 @@ MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : confi
 
 torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,
                                              const torch::Tensor& condition) {
+  AutocastScope scope(compute, position.device());
   const int64_t b = x_t.size(0), wf = x_t.size(1), w = config.width;
   // One step per window (B) or per frame (B, W): clean context frames are at step 0.
   auto tt = t.dim() == 2 ? time(timestep_token(t)).view({b, wf, 1, w})
                          : time(timestep_token(t)).view({b, 1, 1, w}).expand({b, wf, 1, w});
   auto tok = torch::cat({pieces(x_t + frame.narrow(0, 0, wf)), tt}, 2);  // (B, W, P+1, w)
-  auto x = norm_in(tok) + position;
+  auto x = norm_in(tok.to(torch::kFloat)) + position;  // the residual stream is float32
   torch::Tensor cond;
-  if (config.condition == "tokens") cond = norm_condition(condition_pieces(condition)) + condition_position;  // (B, Ps, w)
+  if (config.condition == "tokens") cond = norm_condition(condition_pieces(condition).to(torch::kFloat)) + condition_position;  // (B, Ps, w)
   else cond = condition.narrow(1, 0, config.condition_dim()).unsqueeze(1);  // (B, 1, Ls): the shape code
   for (const auto& blk : *blocks) x = blk->as<MotionBlock>()->forward(x, cond);
   x = norm_out(x);
-  return heads(x.narrow(2, 0, int64_t(config.layout.size())));
+  return float_heads(heads, x.narrow(2, 0, int64_t(config.layout.size())));
 }
 
 

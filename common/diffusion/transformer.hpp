@@ -56,10 +56,15 @@ struct PieceHeadsImpl : torch::nn::Module {
 };
 TORCH_MODULE(PieceHeads);
 
+// The precision of a transformer's matrix products: kBFloat16 runs the forward pass under
+// autocast (linear layers and attention products in bf16; LayerNorm, softmax, the residual
+// stream, the output heads, weights and optimiser state in fp32); kFloat32 everything in fp32.
 struct ShapeTransformerImpl : torch::nn::Module {
   explicit ShapeTransformerImpl(const ShapeModelConfig& c);
-  // x_t: (B, D); t: (B) int64 -> x0: (B, D)
+  // x_t: (B, D); t: (B) int64 -> x0: (B, D), float32
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t);
+  void set_compute_type(torch::ScalarType t) { compute = t; }
+  torch::ScalarType compute = torch::kFloat32;
   ShapeModelConfig config;
   PieceProjection pieces{nullptr};
   torch::nn::Linear time{nullptr};
@@ -86,6 +91,8 @@ struct MotionTransformerImpl : torch::nn::Module {
   explicit MotionTransformerImpl(const MotionModelConfig& c);
   // x_t: (B, W, Dm); t: (B) or per frame (B, W) int64; condition: (B, condition_dim()) -> x0: (B, W, Dm)
   torch::Tensor forward(const torch::Tensor& x_t, const torch::Tensor& t, const torch::Tensor& condition);
+  void set_compute_type(torch::ScalarType t) { compute = t; }
+  torch::ScalarType compute = torch::kFloat32;
   MotionModelConfig config;
   PieceProjection pieces{nullptr}, condition_pieces{nullptr};
   torch::nn::Linear time{nullptr};

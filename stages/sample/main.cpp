@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   return prog.run(argc, argv, [&] {
     nlohmann::json config = opts.resolve();
     job.steps = config["steps"];
+    job.precision = config["precision"];
     job.context = config["context"];
     job.frames = config["frames"];
     std::stringstream ss(names);

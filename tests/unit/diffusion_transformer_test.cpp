@@ -126,8 +126,57 @@ TEST(DiffusionTransformer, CrossAttentionToOneVectorIsAnAffineMapOfIt) {
   auto q1 = torch::randn({3, 4, 8}), q2 = torch::randn({3, 4, 8});
   auto y1 = a->forward(q1, z), y2 = a->forward(q2, z);
   EXPECT_TRUE(torch::allclose(y1, y2, 1e-5, 1e-6));
-  auto expect = a->out(a->v(z)).expand({3, 4, 8});
+  // The general form, written out: softmax(q k^T / sqrt(dh)) v per head, then out.
+  auto qh = a->q(q1).view({3, 4, 2, 4}).transpose(1, 2), kh = a->k(z).view({3, 1, 2, 4}).transpose(1, 2);
+  auto vh = a->v(z).view({3, 1, 2, 4}).transpose(1, 2);
+  auto att = torch::softmax(torch::matmul(qh, kh.transpose(-2, -1)) / 2.0, -1);
+  auto expect = a->out(torch::matmul(att, vh).transpose(1, 2).reshape({3, 4, 8}));
   EXPECT_TRUE(torch::allclose(y1, expect, 1e-5, 1e-6));
+  // Two keys take the general path and depend on the query.
+  auto z2 = torch::randn({3, 2, 5});
+  EXPECT_FALSE(torch::allclose(a->forward(q1, z2), a->forward(q2, z2), 1e-3, 1e-4));
+}
+
+TEST(DiffusionTransformer, Bf16AutocastStaysCloseToFp32) {
+  // precision bf16: the same weights, products in bf16, output, weights and gradients in fp32.
+  torch::manual_seed(3);
+  ShapeModelConfig s;
+  s.layout = tiny_shape();
+  s.width = 32;
+  s.blocks = 2;
+  s.heads = 2;
+  ShapeTransformer net(s);
+  const auto x = torch::randn({6, 14});
+  const auto t = torch::tensor({0, 5, 50, 100, 250, 499}, torch::kLong);
+  auto rel = [](const torch::Tensor& a, const torch::Tensor& b) { return ((a - b).norm() / b.norm()).item<double>(); };
+  const auto y32 = net->forward(x, t);
+  auto g32 = torch::autograd::grad({y32.pow(2).mean()}, net->parameters());
+  net->set_compute_type(torch::kBFloat16);
+  const auto y16 = net->forward(x, t);
+  EXPECT_EQ(y16.scalar_type(), torch::kFloat);
+  EXPECT_LT(rel(y16, y32), 0.03);
+  auto g16 = torch::autograd::grad({y16.pow(2).mean()}, net->parameters());
+  double dot = 0, n32 = 0, n16 = 0;
+  for (size_t i = 0; i < g32.size(); ++i) {
+    EXPECT_EQ(g16[i].scalar_type(), torch::kFloat);
+    dot += (g16[i] * g32[i]).sum().item<double>();
+    n32 += g32[i].pow(2).sum().item<double>();
+    n16 += g16[i].pow(2).sum().item<double>();
+  }
+  EXPECT_GT(dot / std::sqrt(n32 * n16), 0.99);  // the same descent direction
+  for (const char* cond : {"tokens", "latent"}) {
+    MotionTransformer m(tiny_motion_config(cond));
+    const auto xm = torch::randn({3, 6, 7});
+    const auto tm = torch::tensor({5, 0, 40}, torch::kLong);
+    const auto c = torch::randn({3, tiny_motion_config(cond).condition_dim()});
+    const auto m32 = m->forward(xm, tm, c);
+    m->set_compute_type(torch::kBFloat16);
+    const auto m16 = m->forward(xm, tm, c);
+    EXPECT_EQ(m16.scalar_type(), torch::kFloat) << cond;
+    EXPECT_LT(rel(m16, m32), 0.03) << cond;
+  }
+  // Autocast is off again outside the forward pass.
+  EXPECT_EQ(torch::mm(torch::randn({2, 2}), torch::randn({2, 2})).scalar_type(), torch::kFloat);
 }
 
 TEST(DiffusionPrior, FilesRoundTripTheModelAndStatistics) {
