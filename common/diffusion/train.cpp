@@ -35,6 +35,9 @@ cli::KeyTable diffusion_keys(bool motion) {
       cli::bool_key("standardize", "Standardise every feature dimension (statistics stored in the prior)"),
       cli::bool_key("decay_all", "Weight decay on every parameter, as the released run (AdamW(self.parameters())); "
                                  "false: on the linear weights only, not on biases, LayerNorms and embeddings"),
+      cli::text_key("init", {"normal", "default"},
+                    "Initial linear weights: normal = N(0, 0.02^2) with zero biases (the reference), default = "
+                    "libtorch's Kaiming-uniform"),
       cli::text_key("precision", {"fp32", "bf16", "auto"},
                     "Matrix products of the transformer: fp32, bf16 (autocast; LayerNorm, softmax, attention, heads, "
                     "weights and AdamW state in fp32) or auto (bf16 where the CPU or GPU has native bf16)")};
@@ -79,6 +82,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j, bool motion, con
     s.standardize = j.at("standardize");
     s.decay_all = j.at("decay_all");
     s.precision = j.at("precision");
+    s.init = j.at("init");
     if (motion) {
       s.window = j.at("window");
       s.condition = j.at("condition");
@@ -235,6 +239,7 @@ TrainReport train_shape_prior(const TrainJob& job) {
   if (s.standardize) prior.stats = Standardizer::fit(data.features);
   torch::manual_seed(job.seed);
   prior.net = ShapeTransformer(prior.config);
+  if (s.init == "normal") reference_init(*prior.net);
   prior.net->to(device);
   prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
   const Schedule sch = prior.diffusion.schedule();
@@ -298,6 +303,7 @@ TrainReport train_motion_prior(const TrainJob& job) {
   }
   torch::manual_seed(job.seed);
   prior.net = MotionTransformer(prior.config);
+  if (s.init == "normal") reference_init(*prior.net);
   prior.net->to(device);
   prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
   const Schedule sch = prior.diffusion.schedule();

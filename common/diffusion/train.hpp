@@ -27,6 +27,7 @@ struct TrainSettings {
   bool standardize = false;
   bool decay_all = false;  // weight decay on every parameter (the released run), else linear weights only
   std::string precision = "fp32";  // the transformer's matrix products: fp32 | bf16 | auto (nn::compute_type_for)
+  std::string init = "default";    // "normal": reference_init (N(0, 0.02^2)); "default": libtorch's
   // motion only
   int64_t window = 6;
   std::string condition = "tokens";

@@ -98,7 +98,7 @@ static torch::nn::LayerNorm layer_norm(int64_t w) { return torch::nn::LayerNorm(
 
 // The reference's initialisation: every linear weight N(0, 0.02^2), biases zero (LayerNorms 1
 // and 0; the positional embeddings are drawn N(0, 0.02^2) where they are made).
-static void init_linear_layers(torch::nn::Module& m) {
+void reference_init(torch::nn::Module& m) {
   torch::NoGradGuard no_grad;
   for (auto& sub : m.modules(/*include_self=*/false))
     if (auto* lin = sub->as<torch::nn::Linear>()) {
@@ -157,7 +157,6 @@ ShapeTransformerImpl::ShapeTransformerImpl(const ShapeModelConfig& c) : config(c
   register_module("blocks", blocks);
   norm_out = register_module("norm_out", layer_norm(w));
   heads = register_module("heads", PieceHeads(c.layout, w));
-  init_linear_layers(*this);
 }
 
 torch::Tensor ShapeTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t) {
@@ -214,7 +213,6 @@ MotionTransformerImpl::MotionTransformerImpl(const MotionModelConfig& c) : confi
   register_module("blocks", blocks);
   norm_out = register_module("norm_out", layer_norm(w));
   heads = register_module("heads", PieceHeads(c.layout, w));
-  init_linear_layers(*this);
 }
 
 torch::Tensor MotionTransformerImpl::forward(const torch::Tensor& x_t, const torch::Tensor& t,

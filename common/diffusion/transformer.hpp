@@ -105,6 +105,10 @@ struct MotionTransformerImpl : torch::nn::Module {
 };
 TORCH_MODULE(MotionTransformer);
 
+// The reference's initialisation: every linear weight N(0, 0.02^2), biases zero (training's
+// `init normal`; the modules start with libtorch's defaults, Kaiming-uniform weights).
+void reference_init(torch::nn::Module& m);
+
 using nn::parameter_count;
 
 }  // namespace dnf::diffusion
