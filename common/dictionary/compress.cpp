@@ -302,7 +302,9 @@ CompressReport svd_compress(const CompressJob& job) {
 
   // Fine-tune: shared residual factors and per-instance coefficients; U, V^T, bias frozen.
   coeffs.requires_grad_(true);
-  std::vector<torch::Tensor> params = based ? std::vector<torch::Tensor>{} : net->parameters();
+  // Trained and all-reduced: the shared residual (frozen with --dictionary) and the coefficients.
+  const std::vector<torch::Tensor> dense = based ? std::vector<torch::Tensor>{} : net->parameters();
+  std::vector<torch::Tensor> params = dense;
   params.push_back(coeffs);
   torch::optim::Adam adam(params, torch::optim::AdamOptions(s.lr));
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
@@ -328,7 +330,6 @@ CompressReport svd_compress(const CompressJob& job) {
   const double row_bytes = nn::detail::field_bytes_per_row(cfg, torch::kFloat32) * (path == EvalPath::kFactorised ? 2 : 1);
   const double fixed_bytes = 16.0 * double(coeffs.numel() + nn::parameter_count(*net)) +
                              (path == EvalPath::kComposed ? 12.0 * composed_values * double(B) : 0.0);
-  const std::vector<torch::Tensor> dense = based ? std::vector<torch::Tensor>{} : net->parameters();
   cli::Progress progress("svd-compress", s.epochs);
   const double t0 = cli::now_seconds();
   int64_t steps = 0, evals = 0;
@@ -382,7 +383,8 @@ CompressReport svd_compress(const CompressJob& job) {
   const double seconds = cli::now_seconds() - t0;
   progress.finish();
   coeffs = coeffs.detach();
-  const Errors e_after = measure(data.instances, shape, s.clamp, dev, dict_model);
+  // Without fine-tuning (0 epochs: the svd and latent variants) nothing changed since "before".
+  const Errors e_after = s.epochs == 0 ? e_before : measure(data.instances, shape, s.clamp, dev, dict_model);
 
   // Outputs: features [code | coefficients] per instance.
   const torch::Tensor coeffs_cpu = coeffs.cpu();
