@@ -23,13 +23,13 @@ endif
 DEB_PACKAGES := cmake g++ make ninja-build pkg-config ccache libtorch-dev libgloo-dev libopenblas0-pthread \
   libgoogle-perftools-dev libopenvdb-dev libboost-iostreams-dev python3-imath libopenexr-dev \
   libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
-  libgtest-dev libassimp-dev assimp-testmodels chromium blender $(if $(shell command -v npm),,npm)
+  libgtest-dev libassimp-dev assimp-testmodels chromium blender clang-15 libfuzzer-15-dev $(if $(shell command -v npm),,npm)
 # npm modules (web/package-lock.json): three.js and esbuild for the report viewer, the glTF
 # validator and playwright-core (drives Debian's chromium; it downloads no browser) for its tests.
 WEB_MODULES := web/node_modules/.package-lock.json
 
 .DEFAULT_GOAL := help
-.PHONY: help deps build test unit cli-test bench plan clean
+.PHONY: help deps build test unit cli-test bench plan fuzz clean
 
 help: ## List the targets
 	@echo "dnf4d: dictionary-based neural fields for 4D generation"
@@ -68,6 +68,14 @@ bench: build ## Run the benchmarks; JSON in build/bench/*.json
 
 plan: build ## What PRESET's training costs per stage, here and on GPU (plan --help)
 	@$(BIN)/plan $(PRESET) $(PLAN_FLAGS)
+
+# Fuzzing (tests/fuzz/): FUZZ_S seconds per target (0 = only the corpus, the regression check),
+# FUZZ_TARGETS a subset (anime obj ply ...; empty = all), FUZZ_JOBS workers per target.
+FUZZ_S ?= 60
+FUZZ_TARGETS ?=
+FUZZ_JOBS ?= 1
+fuzz: deps ## Fuzz every file reader FUZZ_S s each (clang, ASan+UBSan); report in BUILD/fuzz/fuzz-report.json
+	@FUZZ_JOBS=$(FUZZ_JOBS) tests/fuzz/run-fuzz.sh $(BUILD)/fuzz $(FUZZ_S) $(FUZZ_TARGETS)
 
 clean: ## Remove the build folder
 	rm -rf $(BUILD)

@@ -24,14 +24,49 @@ nlohmann::json load_preset(const std::string& name_or_path) {
     }
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
+  return parse_preset(text, where, name_or_path);
+}
+
+nlohmann::json parse_preset(const std::string& text, const std::string& where, const std::string& name) {
+  nlohmann::json j;
   try {
-    auto j = nlohmann::json::parse(text);
-    if (!j.is_object()) throw InputError("preset is not a JSON object", where);
-    if (!j.contains("name")) j["name"] = name_or_path;
-    return j;
-  } catch (const nlohmann::json::parse_error& e) {
+    // Deeper values than any preset has are refused while parsing (printing one back would recurse).
+    j = nlohmann::json::parse(text, [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > kMaxPresetDepth)
+        throw InputError("preset nests deeper than " + std::to_string(kMaxPresetDepth) + " levels", where);
+      return true;
+    });
+  } catch (const nlohmann::json::exception& e) {
     throw InputError(std::string("preset is not valid JSON: ") + e.what(), where);
   }
+  if (!j.is_object()) throw InputError("preset is not a JSON object", where);
+  if (!j.contains("name")) j["name"] = name;
+  if (!j["name"].is_string()) throw InputError("preset's \"name\" is not a string", where);
+  return j;
+}
+
+nlohmann::json check_preset_section(const nlohmann::json& all, const std::string& section, const KeyTable& keys,
+                                    const std::string& where,
+                                    const std::function<const std::string*(const Key&)>& given) {
+  if (!all.is_object()) throw InputError("preset is not a JSON object", where);
+  nlohmann::json sec = all.contains(section) ? all[section] : nlohmann::json::object();
+  if (!sec.is_object()) throw InputError("section '" + section + "' is not a JSON object", where);
+  for (const Key& key : keys) {
+    if (!key.only_section.empty() && key.only_section != section) continue;
+    const nlohmann::json& from = key.top_level ? all : sec;
+    const std::string path = key.top_level ? key.name : section + "." + key.name;
+    if (!from.contains(key.name))
+      throw InputError("preset has no value for " + path, where, "add it to the preset or pass " + option_name(key.name));
+    const nlohmann::json v = from[key.name];
+    const std::string problem = key.check(v);
+    if (!problem.empty()) {
+      if (const std::string* text = given ? given(key) : nullptr)
+        throw UsageError(option_name(key.name) + " " + *text + ": " + problem);
+      throw InputError(path + " " + v.dump() + " " + problem, where);
+    }
+    sec[key.name] = v;
+  }
+  return sec;
 }
 
 std::string option_name(const std::string& key) {
@@ -96,24 +131,15 @@ nlohmann::json PresetOptions::resolve_all() const {
 
 nlohmann::json PresetOptions::resolve(const std::string& section_arg) const {
   const std::string section = section_arg.empty() ? sections_.front() : section_arg;
-  nlohmann::json all = resolve_all();
-  const std::string where = "preset " + all.value("name", preset_);
-  nlohmann::json sec = all.contains(section) ? all[section] : nlohmann::json::object();
-  if (!sec.is_object()) throw InputError("section '" + section + "' is not a JSON object", where);
-  for (const auto& e : entries_) {
-    if (!e->key.only_section.empty() && e->key.only_section != section) continue;
-    const nlohmann::json& from = e->key.top_level ? all : sec;
-    const std::string path = e->key.top_level ? e->key.name : section + "." + e->key.name;
-    if (!from.contains(e->key.name))
-      throw InputError("preset has no value for " + path, where, "add it to the preset or pass " + option_name(e->key.name));
-    const nlohmann::json v = from[e->key.name];
-    const std::string problem = e->key.check(v);
-    if (!problem.empty()) {
-      if (e->given) throw UsageError(option_name(e->key.name) + " " + e->value + ": " + problem);
-      throw InputError(path + " " + v.dump() + " " + problem, where);
-    }
-    sec[e->key.name] = v;
-  }
+  const nlohmann::json all = resolve_all();
+  KeyTable keys;
+  for (const auto& e : entries_) keys.push_back(e->key);
+  nlohmann::json sec = check_preset_section(all, section, keys, "preset " + all.value("name", preset_),
+                                            [this](const Key& k) -> const std::string* {
+                                              for (const auto& e : entries_)
+                                                if (e->key.name == k.name && e->given) return &e->value;
+                                              return nullptr;
+                                            });
   sec["preset"] = all.value("name", preset_);
   return sec;
 }

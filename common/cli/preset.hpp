@@ -3,6 +3,7 @@
 // overridden by its own option (--epochs 20). Keys are declared once (settings.hpp); resolved
 // values are checked against their declarations and go into each output's `config`.
 #pragma once
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -18,6 +19,17 @@ namespace dnf::cli {
 const std::map<std::string, std::string>& embedded_presets();  // generated at build time
 // A built-in name ("paper", "demo", "tiny") or a path to a JSON file.
 nlohmann::json load_preset(const std::string& name_or_path);
+// A preset's text: a JSON object nested at most kMaxPresetDepth deep (InputError naming `where`
+// otherwise); `name` fills a missing "name".
+inline constexpr int kMaxPresetDepth = 32;
+nlohmann::json parse_preset(const std::string& text, const std::string& where, const std::string& name);
+// Section `section` of a whole preset checked against `keys`: every key present and in range
+// (InputError naming `where` and the key), top-level keys taken from the preset's top level.
+// `given(key)` returns the command-line text of an overridden key (null when not given), so a
+// bad value that came from the command line is a UsageError naming the option instead.
+nlohmann::json check_preset_section(const nlohmann::json& all, const std::string& section, const KeyTable& keys,
+                                    const std::string& where,
+                                    const std::function<const std::string*(const Key&)>& given = {});
 
 class PresetOptions {
  public:

@@ -124,12 +124,6 @@ double max_vertex_difference(const Mesh& a, const Mesh& b) {
 
 }  // namespace
 
-cli::KeyTable extract_keys() {
-  return {cli::integer_key("resolution", 4, 2048, "Grid points per axis over [-1, 1]^3 (paper 256)"),
-          cli::real_key("min_component", 0, 1,
-                        "Drop mesh pieces smaller than this fraction of the largest (0 = keep all, as the paper)")};
-}
-
 void apply_extract_settings(ExtractJob& job, const json& c) {
   job.grid.resolution = c.at("resolution").get<int>();
   job.grid.min_component = c.at("min_component").get<double>();

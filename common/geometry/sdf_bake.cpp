@@ -14,13 +14,6 @@
 
 namespace dnf::geometry {
 
-cli::KeyTable sdf_bake_keys() {
-  return {cli::integer_key("resolution", 2, 2048, "Level-set resolution over [-1,1]^3 (voxel size 2/R)"),
-          cli::integer_key("uniform", 0, 1e9, "Number of points uniform in [-1,1]^3"),
-          cli::integer_key("near", 0, 1e9, "Number of points near the surface"),
-          cli::real_key("near_dist", 1e-9, 1, "Near points lie within this distance of the surface"),
-          cli::real_key("band", 1e-9, 2, "Half-width of the level set's narrow band (world units, at least the training clamp)")};
-}
 
 void apply_sdf_bake_settings(SdfBakeJob& job, const nlohmann::json& c) {
   job.sampling.uniform = c.at("uniform");

@@ -2,6 +2,7 @@
 //
 // .anime layout (little endian): int32 nf, nv, nt; float32 frame-0 vertices [nv, 3];
 // int32 faces [nt, 3]; float32 offsets [nf - 1, nv, 3] with frame t = frame 0 + offset[t - 1].
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <set>
@@ -31,13 +32,18 @@ MeshSequence parse_anime(const std::vector<char>& bytes, const std::string& wher
     throw InputError("bad .anime header: frames " + std::to_string(nf) + ", vertices " + std::to_string(nv) +
                          ", triangles " + std::to_string(nt) + " (all must be positive)",
                      where);
-  // All counts are < 2^31, so these products fit comfortably in int64.
-  const int64_t expected = 12 + nv * 12 + nt * 12 + (nf - 1) * nv * 12;
-  if (static_cast<int64_t>(bytes.size()) != expected)
+  // Counts up to 2^31 each: the frame offsets alone can pass 2^63 bytes, so the size is compared
+  // in floating point first (exact enough to tell "far too large"), then exactly.
+  const double need = 12.0 + 12.0 * double(nv) + 12.0 * double(nt) + 12.0 * double(nf - 1) * double(nv);
+  const int64_t expected = need < 9e15 ? 12 + nv * 12 + nt * 12 + (nf - 1) * nv * 12 : -1;
+  if (static_cast<int64_t>(bytes.size()) != expected) {
+    char needed[32];
+    std::snprintf(needed, sizeof needed, "%.0f", need);
     throw InputError("file size " + std::to_string(bytes.size()) + " does not match its header (" +
                          std::to_string(nf) + " frames, " + std::to_string(nv) + " vertices, " +
-                         std::to_string(nt) + " triangles need " + std::to_string(expected) + " bytes)",
+                         std::to_string(nt) + " triangles need " + needed + " bytes)",
                      where);
+  }
   MeshSequence s;
   s.num_frames = nf;
   s.num_vertices = nv;

@@ -3,6 +3,8 @@
 
 #include <cstring>
 
+#include "common/io/error.hpp"
+
 namespace dnf::io {
 
 namespace {
@@ -66,6 +68,33 @@ uint64_t checksum64(const void* data, size_t length) {
   h ^= h >> 29;
   h *= p3;
   return h ^ (h >> 32);
+}
+
+std::vector<char> wrap_checked(const char (&magic)[9], std::string_view payload) {
+  std::vector<char> bytes(kContainerHeader);
+  const uint64_t length = payload.size(), sum = checksum64(payload.data(), payload.size());
+  std::memcpy(bytes.data(), magic, 8);
+  std::memcpy(bytes.data() + 8, &length, 8);
+  std::memcpy(bytes.data() + 16, &sum, 8);
+  bytes.insert(bytes.end(), payload.begin(), payload.end());
+  return bytes;
+}
+
+std::string_view unwrap_checked(const std::vector<char>& bytes, const char (&magic)[9], const std::string& what,
+                                const std::string& where) {
+  if (bytes.size() < kContainerHeader || std::memcmp(bytes.data(), magic, 8) != 0)
+    throw InputError("not a " + what, where);
+  uint64_t length = 0, sum = 0;
+  std::memcpy(&length, bytes.data() + 8, 8);
+  std::memcpy(&sum, bytes.data() + 16, 8);
+  const uint64_t have = bytes.size() - kContainerHeader;
+  if (length != have)
+    throw InputError(what + " truncated or extended (" + std::to_string(have) + " bytes after the header, the header says " +
+                         std::to_string(length) + ")",
+                     where, "delete it and start again, or use a copy");
+  if (checksum64(bytes.data() + kContainerHeader, have) != sum)
+    throw InputError(what + " damaged (checksum mismatch)", where, "delete it and start again, or use a copy");
+  return std::string_view(bytes.data() + kContainerHeader, have);
 }
 
 }  // namespace dnf::io

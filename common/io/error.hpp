@@ -26,11 +26,21 @@ class Error : public std::runtime_error {
   std::string hint_;
 };
 
+// Text from a file (a quoted line, a dataset name) made fit for a one-line message: control
+// characters become '?', and more than `max` bytes are cut with "...".
+inline std::string one_line(std::string s, size_t max = 300) {
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  if (s.size() > max) s = s.substr(0, max) + "...";
+  return s;
+}
+
 // An input file is malformed or inconsistent: exit 3. `where` names the file (and dataset).
 class InputError : public Error {
  public:
   InputError(const std::string& what, const std::string& where, std::string hint = {})
-      : Error(kExitInvalidInput, where.empty() ? what : what + " (" + where + ")", std::move(hint)) {}
+      : Error(kExitInvalidInput, where.empty() ? one_line(what) : one_line(what) + " (" + one_line(where, 1000) + ")",
+              std::move(hint)) {}
 };
 
 class UsageError : public Error {

@@ -2,15 +2,17 @@
 #include "common/io/h5.hpp"
 
 #include <hdf5.h>
-#include <hdf5_hl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <functional>
 #include <limits>
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
+#include "common/io/isolate.hpp"
 
 namespace dnf::h5 {
 namespace {
@@ -302,6 +304,41 @@ void Writer::set_attr(const std::string& object, const std::string& key, const n
 
 void seal_superblock(std::vector<char>& image);  // below, beside the reader's check
 
+// Our HDF5 files end with a trailer after the HDF5 data (which HDF5 and other readers ignore):
+// "DNFH5CK1", the length of the bytes before it and their checksum64. The reader checks it
+// before the library parses anything, because HDF5 does not checksum every structure (the
+// fractal heaps of large groups, for one) and crashes on some damaged ones.
+namespace {
+constexpr char kTrailerMagic[9] = "DNFH5CK1";
+constexpr size_t kTrailerBytes = 24;
+
+void append_trailer(std::vector<char>& b) {
+  const uint64_t length = b.size(), sum = io::checksum64(b.data(), b.size());
+  const size_t at = b.size();
+  b.resize(at + kTrailerBytes);
+  std::memcpy(b.data() + at, kTrailerMagic, 8);
+  std::memcpy(b.data() + at + 8, &length, 8);
+  std::memcpy(b.data() + at + 16, &sum, 8);
+}
+
+// True (and the trailer removed) when the image has a trailer that matches; false when it has
+// none (a dnf4d 0.2 file or another program's); InputError when it has one that does not match.
+bool strip_trailer(std::vector<char>& b, const std::string& where) {
+  if (b.size() < kTrailerBytes || std::memcmp(b.data() + b.size() - kTrailerBytes, kTrailerMagic, 8) != 0)
+    return false;
+  uint64_t length = 0, sum = 0;
+  std::memcpy(&length, b.data() + b.size() - 16, 8);
+  std::memcpy(&sum, b.data() + b.size() - 8, 8);
+  if (length != b.size() - kTrailerBytes)
+    throw InputError("HDF5 file truncated or extended (" + std::to_string(b.size() - kTrailerBytes) +
+                         " bytes before the dnf4d trailer, which says " + std::to_string(length) + ")",
+                     where);
+  if (io::checksum64(b.data(), length) != sum) throw InputError("damaged HDF5 file (dnf4d checksum mismatch)", where);
+  b.resize(length);
+  return true;
+}
+}  // namespace
+
 void Writer::commit() {
   if (!impl_->format_set) throw Failure("internal error: no format attribute was set (" + path() + ")");
   if (H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) < 0) throw Failure("cannot flush (" + path() + ")");
@@ -311,6 +348,7 @@ void Writer::commit() {
   if (H5Fget_file_image(impl_->file.get(), bytes.data(), bytes.size()) != size || impl_->file.close() < 0)
     throw Failure("cannot build the HDF5 file image (" + path() + ")");
   seal_superblock(bytes);
+  append_trailer(bytes);
   impl_->out.commit_bytes(bytes);
 }
 
@@ -350,7 +388,8 @@ void check_superblock(const std::vector<char>& image, const std::string& where) 
 
 struct Reader::Impl {
   std::string path;
-  std::vector<char> image;  // keeps stdin bytes alive
+  std::vector<char> image;  // the file's bytes until the library has its own copy
+  double image_bytes = 0;
   Handle file;
 
   [[noreturn]] void bad(const std::string& what, const std::string& name = {}) const {
@@ -363,7 +402,7 @@ struct Reader::Impl {
   // a damaged header claiming more is refused before anything is allocated.
   void check_fits(int64_t count, size_t elem_size, const std::string& name) const {
     const double bytes = double(count) * double(elem_size);
-    if (bytes > 1100.0 * double(image.size()) + 4096.0) bad("dataset larger than its file could hold", name);
+    if (bytes > 1100.0 * image_bytes + 4096.0) bad("dataset larger than its file could hold", name);
   }
 
   Handle open_dataset(const std::string& name) const {
@@ -433,13 +472,33 @@ struct Reader::Impl {
     return a;
   }
 
-  void open_image(const std::string& name) {
+  // trusted: the bytes were checked already (the isolated trial parse of an unchecked file).
+  void open_image(const std::string& name, bool trusted = false) {
     if (!io::is_hdf5_bytes(image)) bad("not an HDF5 file");
+    const bool checked = trusted || strip_trailer(image, path);
     check_superblock(image, path);
-    const hid_t id = H5LTopen_file_image(image.data(), image.size(), H5LT_FILE_IMAGE_DONT_COPY |
-                                                                         H5LT_FILE_IMAGE_DONT_RELEASE);
+    if (!checked) {
+      // No dnf4d checksum: every object, attribute and dataset is read once in a child process,
+      // so a damaged file can crash or exhaust only the child.
+      const std::vector<char>& bytes = image;
+      const std::string& where = path;
+      const std::string what = io::run_isolated([&] { Reader::walk_image(bytes, where); },
+                                                (uint64_t(4) << 30) + uint64_t(bytes.size()) * 64, 120);
+      if (!what.empty()) bad("damaged HDF5 file (reading it " + what + ")");
+    }
+    // The core driver on a copy of the image, without a backing file. (H5LTopen_file_image leaks
+    // its callback data in HDF5 1.10.) The name only has to be unique among open files.
+    static std::atomic<uint64_t> images{0};
+    const std::string unique = "dnf-read-image-" + std::to_string(images++);
+    const Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (fapl.get() < 0 || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
+        H5Pset_file_image(fapl.get(), image.data(), image.size()) < 0)
+      bad("cannot open the HDF5 file image");
+    const hid_t id = H5Fopen(unique.c_str(), H5F_ACC_RDONLY, fapl.get());
     if (id < 0) bad("not a readable HDF5 file (truncated or corrupt?)");
     file = Handle(id, H5Fclose);
+    image_bytes = double(image.size());
+    std::vector<char>().swap(image);
   }
 };
 
@@ -460,6 +519,42 @@ Reader::Reader(const std::vector<char>& image, const std::string& name) : impl_(
   impl_->image = image;
   impl_->open_image(name);
 }
+
+void Reader::walk_image(const std::vector<char>& image, const std::string& name) {
+  Reader r;
+  r.impl_->path = name;
+  r.impl_->image = image;
+  r.impl_->open_image(name, /*trusted=*/true);
+  const auto attempt = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::exception&) {
+    }
+  };
+  std::function<void(const std::string&)> visit = [&](const std::string& object) {
+    attempt([&] {
+      for (const auto& key : r.attr_names(object)) attempt([&] { r.attr(object, key); });
+    });
+    attempt([&] {
+      for (const auto& child : r.children(object)) visit(object + "/" + child);
+    });
+  };
+  visit("");
+  attempt([&] {
+    for (const auto& d : r.datasets())
+      attempt([&] {
+        const std::string t = r.dtype(d);
+        if (t == "float32") r.read_f32(d);
+        else if (t == "float64") r.read_f64(d);
+        else if (t == "int32") r.read_i32(d);
+        else if (t == "int64") r.read_i64(d);
+        else if (t == "uint8") r.read_u8(d);
+        else r.read_strings(d);
+      });
+  });
+}
+
+Reader::Reader() : impl_(std::make_unique<Impl>()) {}
 
 Reader::~Reader() = default;
 Reader::Reader(Reader&&) noexcept = default;
@@ -488,7 +583,7 @@ nlohmann::json Reader::attr(const std::string& object, const std::string& key) c
     if (!scalar) impl_->bad("attribute " + key + " is a string array", obj);
     if (H5Tis_variable_str(type.get()) != 0) impl_->bad_vlen("attribute " + key, obj);
     const size_t size = H5Tget_size(type.get());
-    if (size == 0 || size > impl_->image.size()) impl_->bad("attribute " + key + " has a bad size", obj);
+    if (size == 0 || double(size) > impl_->image_bytes) impl_->bad("attribute " + key + " has a bad size", obj);
     std::string s(size, '\0');
     Handle mt = fixed_string_type(size);
     if (H5Aread(a.get(), mt.get(), s.data()) < 0) impl_->bad("cannot read attribute " + key, obj);
@@ -570,12 +665,14 @@ std::vector<std::string> Reader::children(const std::string& group) const {
   Handle gid(H5Gopen2(impl_->file.get(), g.c_str(), H5P_DEFAULT), H5Gclose);
   if (!gid.valid()) impl_->bad("not a group", g);
   H5G_info_t info;
-  H5Gget_info(gid.get(), &info);
+  if (H5Gget_info(gid.get(), &info) < 0) impl_->bad("unreadable group", g);
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     const ssize_t len = H5Lget_name_by_idx(gid.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0 || double(len) > impl_->image_bytes) impl_->bad("unreadable link name", g);
     std::string name(static_cast<size_t>(len), '\0');
-    H5Lget_name_by_idx(gid.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), len + 1, H5P_DEFAULT);
+    if (H5Lget_name_by_idx(gid.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), len + 1, H5P_DEFAULT) < 0)
+      impl_->bad("unreadable link name", g);
     names.push_back(name);
   }
   std::sort(names.begin(), names.end());

@@ -111,6 +111,10 @@ class Reader {
   std::vector<std::string> read_strings(const std::string& name, int64_t expected_count = -1) const;
 
  private:
+  Reader();
+  // Opens already checked bytes and reads every attribute and dataset, ignoring errors: the
+  // isolated trial parse of a file without a dnf4d checksum.
+  static void walk_image(const std::vector<char>& image, const std::string& name);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -3,10 +3,14 @@
 
 #include <openvdb/io/Stream.h>
 
+#include <cstdio>
+#include <cstring>
 #include <sstream>
 
 #include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
+#include "common/io/isolate.hpp"
 
 namespace dnf::io {
 
@@ -17,6 +21,77 @@ static void init_openvdb() {
   }();
   (void)once;
 }
+
+namespace {
+
+// Our .vdb files carry a checksum of the whole stream in the file-level metadata entry
+// "dnf_checksum" (16 hex digits, computed with the digits as '0'), so a damaged file is refused
+// before OpenVDB, which trusts sizes and indices in the trees, parses it.
+constexpr const char* kChecksumKey = "dnf_checksum";
+constexpr size_t kChecksumDigits = 16;
+constexpr uint32_t kFirstModernVersion = 222;  // the header layout scan_header knows (OpenVDB 3+)
+
+struct Cursor {
+  const std::vector<char>& b;
+  size_t at = 0;
+  bool take(void* out, size_t n) {
+    if (n > b.size() - at) return false;
+    std::memcpy(out, b.data() + at, n);
+    at += n;
+    return true;
+  }
+  bool skip(size_t n) {
+    if (n > b.size() - at) return false;
+    at += n;
+    return true;
+  }
+};
+
+// Where the checksum digits are (offset), or -1 when the stream has none (a file from another
+// program, an older dnf4d or another OpenVDB header layout). InputError when it is no VDB stream.
+int64_t find_checksum(const std::vector<char>& b, const std::string& where) {
+  Cursor c{b};
+  int64_t magic = 0;
+  uint32_t version = 0;
+  if (!c.take(&magic, 8) || magic != 0x56444220 || !c.take(&version, 4))
+    throw InputError("not an OpenVDB file", where);
+  if (version < kFirstModernVersion) return -1;
+  // library major and minor, hasGridOffsets, the 36-character UUID
+  if (!c.skip(4 + 4 + 1 + 36)) throw InputError("OpenVDB header truncated", where);
+  uint32_t count = 0;
+  if (!c.take(&count, 4)) throw InputError("OpenVDB metadata truncated", where);
+  for (uint32_t i = 0; i < count; ++i) {
+    uint32_t n = 0;
+    std::string name, type;
+    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
+    name.assign(b.data() + c.at, n);
+    c.at += n;
+    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
+    type.assign(b.data() + c.at, n);
+    c.at += n;
+    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
+    if (name == kChecksumKey && type == openvdb::StringMetadata::staticTypeName() && n == kChecksumDigits)
+      return static_cast<int64_t>(c.at);
+    c.at += n;
+  }
+  return -1;
+}
+
+std::string checksum_digits(std::vector<char> b, size_t at) {
+  std::memset(b.data() + at, '0', kChecksumDigits);
+  char hex[kChecksumDigits + 1];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(checksum64(b.data(), b.size())));
+  return std::string(hex, kChecksumDigits);
+}
+
+openvdb::GridPtrVecPtr parse_grids(const std::vector<char>& bytes) {
+  std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
+  // delayLoad false: a delayed-loading Stream copies itself to a temporary file.
+  openvdb::io::Stream stream(in, /*delayLoad=*/false);
+  return stream.getGrids();
+}
+
+}  // namespace
 
 void write_level_set(const std::string& path, openvdb::FloatGrid::Ptr grid, const h5::Provenance& prov, bool force,
                      const nlohmann::json& extra) {
@@ -37,21 +112,37 @@ void write_level_set(const std::string& path, openvdb::FloatGrid::Ptr grid, cons
     else grid->insertMeta(k, openvdb::StringMetadata(v.dump()));
   }
   openvdb::GridPtrVec grids{grid};
+  openvdb::MetaMap file_meta;
+  file_meta.insertMeta(kChecksumKey, openvdb::StringMetadata(std::string(kChecksumDigits, '0')));
   std::ostringstream buf(std::ios::binary);
-  openvdb::io::Stream(buf).write(grids);
+  openvdb::io::Stream(buf).write(grids, file_meta);
   const std::string s = buf.str();
-  write_all(path, std::vector<char>(s.begin(), s.end()), force);
+  std::vector<char> bytes(s.begin(), s.end());
+  const int64_t at = find_checksum(bytes, path);
+  if (at < 0) throw Failure("cannot place the checksum in the OpenVDB stream (" + path + ")");
+  const std::string digits = checksum_digits(bytes, static_cast<size_t>(at));
+  std::memcpy(bytes.data() + at, digits.data(), kChecksumDigits);
+  write_all(path, bytes, force);
 }
 
 LevelSet read_level_set(const std::string& path, const std::string& grid_name) {
+  return parse_level_set(read_all(path), path == "-" ? "<stdin>" : path, grid_name);
+}
+
+LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& where, const std::string& grid_name) {
   init_openvdb();
-  const std::string where = path == "-" ? "<stdin>" : path;
-  const std::vector<char> bytes = read_all(path);
+  const int64_t at = find_checksum(bytes, where);
+  if (at >= 0) {
+    const std::string stored(bytes.data() + at, kChecksumDigits);
+    if (stored != checksum_digits(bytes, static_cast<size_t>(at)))
+      throw InputError("OpenVDB file damaged (checksum mismatch)", where);
+  } else if (const std::string what = run_isolated([&] { parse_grids(bytes); }, (uint64_t(4) << 30) + bytes.size() * 64, 60);
+             !what.empty()) {
+    throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
+  }
   openvdb::GridPtrVecPtr grids;
   try {
-    std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
-    openvdb::io::Stream stream(in);
-    grids = stream.getGrids();
+    grids = parse_grids(bytes);
   } catch (const std::exception& e) {
     throw InputError(std::string("not a readable OpenVDB file: ") + e.what(), where);
   }

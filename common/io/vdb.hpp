@@ -1,6 +1,7 @@
 // OpenVDB level sets (FloatGrid, grid class level set) with dnf4d metadata, "-" for stdin/stdout.
 #pragma once
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <openvdb/openvdb.h>
@@ -21,6 +22,11 @@ struct LevelSet {
   nlohmann::json metadata = nlohmann::json::object();  // every string/number metadata entry
 };
 // Reads the first FloatGrid (or the one named `grid_name`); checks it is a level set.
+// Our files carry a checksum (file metadata "dnf_checksum") checked before OpenVDB parses the
+// trees; a file without one (from another program) is parsed first in a child process with
+// memory and time limits, so a damaged one is an InputError, never a crash.
 LevelSet read_level_set(const std::string& path, const std::string& grid_name = "");
+// The same for bytes already read; `where` names them in messages.
+LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& where, const std::string& grid_name = "");
 
 }  // namespace dnf::io

@@ -19,8 +19,6 @@
 
 namespace dnf::metrics {
 
-cli::KeyTable evaluate_keys() { return {cli::integer_key("points", 1, 1e7, "Surface points per frame")}; }
-
 namespace fs = std::filesystem;
 using nlohmann::json;
 

@@ -17,7 +17,6 @@ namespace dnf::nn {
 
 namespace {
 constexpr char kCheckpointMagic[9] = "DNFCKPT1";
-constexpr size_t kCheckpointHeader = 24;
 }  // namespace
 
 Rng epoch_rng(uint64_t seed, int64_t epoch) {
@@ -33,11 +32,7 @@ void Checkpoint::remove() const { std::remove(path_.c_str()); }
 
 void Checkpoint::save(const TrainingState& s, const nlohmann::json& fingerprint) const {
   torch::serialize::OutputArchive archive;
-  const nlohmann::json meta = {{"format", "dnf.checkpoint"}, {"version", 1},
-                               {"fingerprint", fingerprint},   {"epoch", s.epoch},
-                               {"step", s.step},               {"epoch_step", s.epoch_step},
-                               {"epoch_loss_sum", s.epoch_loss_sum}, {"loss_history", s.loss_history},
-                               {"rng", s.rng.state()},             {"extra", s.extra}};
+  const nlohmann::json meta = training_meta(s, fingerprint);
   archive.write("meta", c10::IValue(meta.dump()));
   for (const auto& [name, m] : modules_) {
     torch::serialize::OutputArchive sub;
@@ -56,15 +51,9 @@ void Checkpoint::save(const TrainingState& s, const nlohmann::json& fingerprint)
   } catch (const std::exception& e) {
     throw Failure("cannot serialise the checkpoint (" + path_ + ")");
   }
-  // Container: magic, payload length, checksum of the payload, then the libtorch archive, so a
-  // truncated or damaged checkpoint is refused before libtorch reads it.
-  const std::string body = payload.str();
-  std::vector<char> bytes(kCheckpointHeader);
-  const uint64_t length = body.size(), sum = io::checksum64(body.data(), body.size());
-  std::memcpy(bytes.data(), kCheckpointMagic, 8);
-  std::memcpy(bytes.data() + 8, &length, 8);
-  std::memcpy(bytes.data() + 16, &sum, 8);
-  bytes.insert(bytes.end(), body.begin(), body.end());
+  // A checked container (magic, length, checksum) around the libtorch archive, so a truncated or
+  // damaged checkpoint is refused before libtorch reads it.
+  const std::vector<char> bytes = io::wrap_checked(kCheckpointMagic, payload.str());
   io::AtomicFile out(path_, true);
   out.commit_bytes(bytes);
 }
@@ -73,21 +62,11 @@ void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
   if (!exists())
     throw InputError("no checkpoint to resume from", path_, "run without --resume, or name it with --checkpoint");
   const std::vector<char> bytes = io::read_all(path_);
-  uint64_t length = 0, sum = 0;
-  if (bytes.size() < kCheckpointHeader || std::memcmp(bytes.data(), kCheckpointMagic, 8) != 0)
-    throw InputError("not a dnf4d checkpoint", path_);
-  std::memcpy(&length, bytes.data() + 8, 8);
-  std::memcpy(&sum, bytes.data() + 16, 8);
-  if (length != bytes.size() - kCheckpointHeader)
-    throw InputError("checkpoint truncated (" + std::to_string(bytes.size() - kCheckpointHeader) + " of " +
-                         std::to_string(length) + " bytes)",
-                     path_, "delete it and start again, or resume from a copy");
-  if (io::checksum64(bytes.data() + kCheckpointHeader, length) != sum)
-    throw InputError("checkpoint damaged (checksum mismatch)", path_, "delete it and start again, or resume from a copy");
+  const std::string_view body = io::unwrap_checked(bytes, kCheckpointMagic, "dnf4d checkpoint", path_);
   torch::serialize::InputArchive archive;
   nlohmann::json meta;
   try {
-    std::istringstream in(std::string(bytes.begin() + kCheckpointHeader, bytes.end()), std::ios::binary);
+    std::istringstream in(std::string(body), std::ios::binary);
     archive.load_from(in);
     c10::IValue v;
     if (!archive.try_read("meta", v) || !v.isString()) throw std::runtime_error("no meta record");
@@ -95,8 +74,8 @@ void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
   } catch (const std::exception& e) {
     throw InputError("not a dnf4d checkpoint", path_);
   }
-  if (meta.value("format", "") != "dnf.checkpoint") throw InputError("not a dnf4d checkpoint", path_);
-  if (meta["fingerprint"] != fingerprint)
+  const TrainingState decoded = training_state_from_meta(meta, path_);
+  if (!meta.contains("fingerprint") || meta["fingerprint"] != fingerprint)
     throw InputError("checkpoint was written by a different configuration or inputs", path_,
                      "resume with the same inputs and settings, or delete the checkpoint");
   const std::string* current = nullptr;
@@ -125,13 +104,7 @@ void Checkpoint::load(TrainingState& s, const nlohmann::json& fingerprint) {
     throw InputError("checkpoint does not match this training run (" + (current ? *current : std::string("?")) + ")",
                      path_);
   }
-  s.epoch = meta["epoch"];
-  s.step = meta["step"];
-  s.epoch_step = meta["epoch_step"];
-  s.epoch_loss_sum = meta["epoch_loss_sum"];
-  s.loss_history = meta["loss_history"].get<std::vector<double>>();
-  s.rng.set_state(meta["rng"].get<Rng::State>());
-  s.extra = meta["extra"];
+  s = decoded;
 }
 
 TrainingLoop::TrainingLoop(Checkpoint& checkpoint, CheckpointOptions opts, nlohmann::json fingerprint, uint64_t seed)

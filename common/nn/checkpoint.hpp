@@ -34,21 +34,13 @@
 #include "common/cli/program.hpp"
 #include "common/io/random.hpp"
 #include "common/nn/options.hpp"
+#include "common/nn/training_state.hpp"
 
 namespace dnf::nn {
 
 // CheckpointOptions, add_checkpoint_options() and checkpoint_path() are in options.hpp.
 
-// What a trainer needs to continue exactly where it stopped.
-struct TrainingState {
-  int64_t epoch = 0;                   // completed epochs
-  int64_t step = 0;                    // optimiser steps taken in total
-  int64_t epoch_step = 0;              // steps taken in the current, unfinished epoch
-  double epoch_loss_sum = 0;           // sum of the step losses of the current epoch
-  std::vector<double> loss_history;    // mean step loss of every completed epoch
-  Rng rng;                             // all randomness of the training steps
-  nlohmann::json extra = nlohmann::json::object();  // the trainer's own small state
-};
+// TrainingState and its checkpoint record are in training_state.hpp.
 
 // A deterministic generator for epoch-level choices (batch order), independent of how many
 // numbers the steps drew, so an epoch can be resumed in the middle.

@@ -118,5 +118,41 @@ TEST(Presets, HelpShowsTheChosenPresetsValues) {
   }
 }
 
+TEST(Presets, ParseRefusesDeepNestingNonObjectsAndNonStringNames) {
+  std::string deep = "{\"a\": ";
+  for (int i = 0; i < 100; ++i) deep += "[";
+  for (int i = 0; i < 100; ++i) deep += "]";
+  deep += "}";
+  for (const std::string& text : {deep, std::string("[1, 2]"), std::string("{\"name\": 5}"), std::string("{\"a\": ")}) {
+    try {
+      parse_preset(text, "bad.json", "bad");
+      FAIL() << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(parse_preset("{}", "ok.json", "ok")["name"], "ok");
+}
+
+TEST(Presets, SectionChecksNameTheKeyAndTheCommandLineOption) {
+  const KeyTable keys = {integer_key("epochs", 1, 10, "Epochs")};
+  const nlohmann::json all = {{"name", "p"}, {"sec", {{"epochs", 50}}}};
+  try {
+    check_preset_section(all, "sec", keys, "preset p");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sec.epochs 50"), std::string::npos) << e.what();
+  }
+  const std::string typed = "50";
+  try {
+    check_preset_section(all, "sec", keys, "preset p", [&](const Key&) { return &typed; });
+    FAIL();
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("--epochs 50"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(check_preset_section({{"sec", 3}}, "sec", keys, "preset p"), InputError);
+  EXPECT_EQ(check_preset_section({{"sec", {{"epochs", 4}}}}, "sec", keys, "preset p")["epochs"], 4);
+}
+
 }  // namespace
 }  // namespace dnf::cli

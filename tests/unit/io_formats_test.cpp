@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 #include <gtest/gtest.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include "common/io/atomic_file.hpp"
@@ -143,7 +145,8 @@ TEST(H5, TruncatedAndGarbageFilesAreRejected) {
     w.commit();
   }
   auto b = bytes_of(path);
-  for (size_t keep : {size_t(4), size_t(100), b.size() / 2, b.size() - 10}) {
+  // b.size() - 30: the HDF5 data itself is cut (the 24-byte dnf4d trailer is gone with it).
+  for (size_t keep : {size_t(4), size_t(100), b.size() / 2, b.size() - 30}) {
     const std::string cut = dir.file("cut.h5");
     write_bytes(cut, std::vector<char>(b.begin(), b.begin() + keep));
     expect_invalid(
@@ -387,7 +390,75 @@ TEST(LevelSet, VdbRoundTripWithMetadataAndStdinBytes) {
   for (auto it = grid->cbeginValueOn(); it; ++it)
     ASSERT_EQ(acc.getValue(it.getCoord()), ref.getValue(it.getCoord()));
   write_bytes(dir.file("junk.vdb"), std::vector<char>(100, 'z'));
-  expect_invalid([&] { io::read_level_set(dir.file("junk.vdb")); }, "not a readable OpenVDB file");
+  expect_invalid([&] { io::read_level_set(dir.file("junk.vdb")); }, "not an OpenVDB file");
+  write_bytes(dir.file("empty.vdb"), {});
+  expect_invalid([&] { io::read_level_set(dir.file("empty.vdb")); }, "empty.vdb");
+}
+
+TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
+  test::TempDir dir;
+  auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.5f, openvdb::Vec3f(0.f), 0.05f, 3.f);
+  io::write_level_set(dir.file("s.vdb"), grid, prov("dnf.level-set"), false);
+  const auto good = bytes_of(dir.file("s.vdb"));
+  // Any flipped byte after the header is caught by the checksum before OpenVDB reads the trees.
+  for (size_t at : {good.size() / 3, good.size() / 2, good.size() - 1}) {
+    auto bad = good;
+    bad[at] ^= 0x5a;
+    expect_invalid([&] { io::parse_level_set(bad, "flipped.vdb"); }, "flipped.vdb");
+  }
+  // The same grid without our checksum entry (as another program writes it) is read after the
+  // trial read in a child; damaged, it is refused, whatever OpenVDB does with it in the child.
+  openvdb::GridPtrVec grids{grid};
+  std::ostringstream os(std::ios::binary);
+  openvdb::io::Stream(os).write(grids);
+  const std::string foreign = os.str();
+  const std::vector<char> fb(foreign.begin(), foreign.end());
+  EXPECT_TRUE(io::parse_level_set(fb, "foreign.vdb").grid);
+  auto cut = fb;
+  cut.resize(cut.size() * 2 / 3);
+  expect_invalid([&] { io::parse_level_set(cut, "cut-foreign.vdb"); }, "cut-foreign.vdb");
+}
+
+TEST(H5, TrailerChecksumCatchesDamageAndFilesWithoutOneAreTriedInAChild) {
+  test::TempDir dir;
+  const std::string path = dir.file("t.h5");
+  {
+    h5::Writer w(path, prov(), false);
+    std::vector<float> v(5000);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = float(i);
+    w.write("points", v.data(), {5000});
+    w.set_attr("note", "kept");
+    w.commit();
+  }
+  const auto good = bytes_of(path);
+  ASSERT_GT(good.size(), 24u);
+  EXPECT_EQ(std::string(good.end() - 24, good.end() - 16), "DNFH5CK1");
+  for (size_t at : {size_t(60), good.size() / 2, good.size() - 30}) {
+    auto bad = good;
+    bad[at] ^= 0x01;
+    expect_invalid([&] { h5::Reader r(bad, "flip.h5"); }, "flip.h5");
+  }
+  // Without the trailer (dnf4d 0.2 files): read after the trial read, same contents.
+  const std::vector<char> old(good.begin(), good.end() - 24);
+  h5::Reader r(old, "old.h5");
+  EXPECT_EQ(r.read_f32("points").data[4999], 4999.0f);
+  EXPECT_EQ(r.attr("", "note"), "kept");
+}
+
+TEST(Anime, CountsWhoseProductPassesTwoToThe63AreRefusedBySize) {
+  // frames 2^31-1, vertices 2^31-1: (frames - 1) * vertices * 12 overflows int64.
+  std::vector<char> b(20, 0);
+  const int32_t h[3] = {0x7fffffff, 0x7fffffff, 1};
+  std::memcpy(b.data(), h, 12);
+  expect_invalid([&] { io::parse_anime(b, "huge.anime"); }, "does not match its header");
+}
+
+TEST(Errors, MessagesFromFileContentStayOnOneLine) {
+  const InputError e(std::string("line 3: 'a\nb\rc\x01' is not a number"), "x.obj");
+  EXPECT_EQ(std::string(e.what()), "line 3: 'a?b?c?' is not a number (x.obj)");
+  const InputError longer(std::string(5000, 'q'), "y.obj");
+  EXPECT_LT(std::string(longer.what()).size(), 400u);
+  EXPECT_NE(std::string(longer.what()).find("(y.obj)"), std::string::npos);
 }
 
 }  // namespace

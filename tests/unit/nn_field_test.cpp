@@ -263,6 +263,30 @@ TEST(Checkpoint, RoundTripOfModuleOptimizerTensorAndState) {
   EXPECT_THROW(missing.load(t, {}), InputError);
 }
 
+TEST(Checkpoint, MetaRecordsWithMissingMistypedOrNegativeFieldsAreRefused) {
+  TrainingState s;
+  s.epoch = 2;
+  s.loss_history = {1.0, 0.5};
+  s.rng = Rng(5);
+  const nlohmann::json good = training_meta(s, {{"a", 1}});
+  EXPECT_EQ(training_state_from_meta(good, "c.ckpt").loss_history, s.loss_history);
+  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
+           {"epoch", -1}, {"step", "7"}, {"loss_history", {1, 2, 3}}, {"rng", {1, 2}}, {"extra", 3},
+           {"format", "other"}, {"epoch_loss_sum", nullptr}}) {
+    nlohmann::json bad = good;
+    bad[key] = value;
+    try {
+      training_state_from_meta(bad, "c.ckpt");
+      FAIL() << key;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("c.ckpt"), std::string::npos) << e.what();
+    }
+  }
+  nlohmann::json missing = good;
+  missing.erase("step");
+  EXPECT_THROW(training_state_from_meta(missing, "c.ckpt"), InputError);
+}
+
 TEST(TrainingLoop, NonFiniteLossIsAFailureAndKeepsTheCheckpoint) {
   test::TempDir dir;
   torch::nn::Linear lin(2, 1);

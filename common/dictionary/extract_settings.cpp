@@ -1,0 +1,12 @@
+// extract's preset keys (torch-free; see extract.hpp).
+#include "common/dictionary/extract.hpp"
+
+namespace dnf::dictionary {
+
+cli::KeyTable extract_keys() {
+  return {cli::integer_key("resolution", 4, 2048, "Grid points per axis over [-1, 1]^3 (paper 256)"),
+          cli::real_key("min_component", 0, 1,
+                        "Drop mesh pieces smaller than this fraction of the largest (0 = keep all, as the paper)")};
+}
+
+}  // namespace dnf::dictionary

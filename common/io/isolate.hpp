@@ -1,0 +1,19 @@
+// Running a risky parse of an untrusted file where its failure cannot hurt: a child process with
+// a memory limit (where no sanitizer owns the address space) and a time limit. Used for files
+// that carry no checksum of ours (another program's .vdb or HDF5, or a dnf4d 0.2 HDF5 file),
+// because the libraries that read them (OpenVDB, HDF5) trust sizes and indices in the file and
+// can crash on a damaged one.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace dnf::io {
+
+// Runs `fn` in a forked child (stderr to /dev/null). Returns "" when it returned or threw (the
+// caller's own parse reports the error), else what went wrong: "crashed (signal 11)", "did not
+// finish in N s", "ran out of memory". Returns "" without running it where no process can be
+// forked.
+std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_bytes, int seconds);
+
+}  // namespace dnf::io

@@ -1,0 +1,58 @@
+#!/usr/bin/env bats
+# The fuzz targets (tests/fuzz/): built with clang, ASan and UBSan, every corpus input (seeds and
+# the regression inputs of crashes found earlier) accepted or refused cleanly, then a short
+# bounded run of each target (the long campaigns are `make fuzz FUZZ_S=...`, not part of CI).
+load helpers
+
+setup_file() {
+  export FUZZ_BUILD="$(dirname "$DNF_BIN")/fuzz"
+}
+
+@test "fuzz: every target survives its corpus and 10 s of fuzzing" {
+  run env JOBS=2 "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 10
+  echo "$output"
+  [ "$status" -eq 0 ]
+  # Every target ran and executed inputs beyond its corpus.
+  for t in "$DNF_ROOT"/tests/fuzz/targets/*.cpp; do
+    n=$(basename "$t" .cpp)
+    line=$(grep "^fuzz-$n " <<<"$output")
+    [[ "$line" == *" ok" ]]
+    execs=$(awk '{print $2}' <<<"$line")
+    [ "$execs" -gt 20 ]
+  done
+  python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); assert len(r) >= 14 and all(v["executions"] > 0 for v in r.values())' \
+    "$FUZZ_BUILD/fuzz-report.json"
+}
+
+@test "fuzz: the seeds are accepted, so the fuzzing reaches past the first check" {
+  for t in "$DNF_ROOT"/tests/fuzz/targets/*.cpp; do
+    n=$(basename "$t" .cpp)
+    for s in "$DNF_ROOT/tests/fuzz/corpus/$n"/*; do
+      case "$(basename "$s")" in regress-*) continue ;; esac
+      run env DNF_FUZZ_VERBOSE=1 "$FUZZ_BUILD/bin/fuzz-$n" "$s"
+      [ "$status" -eq 0 ]
+      if [[ "$output" == *"rejected:"* ]] && [ "$n" != checkpoint ]; then
+        echo "seed $s rejected: $output"
+        return 1
+      fi
+    done
+  done
+}
+
+@test "fuzz: a crash fails the run, names the target and keeps its input; an unknown target is a usage error" {
+  # DNF_FUZZ_SELFTEST makes the harness abort on inputs that start with CRASH (a stand-in for a
+  # reader that crashes).
+  mkdir -p "$BATS_TEST_TMPDIR/corpus/anime"
+  printf 'CRASH' >"$BATS_TEST_TMPDIR/corpus/anime/boom"
+  rm -f "$FUZZ_BUILD"/crashes/anime-crash-*
+  run env DNF_FUZZ_SELFTEST=1 FUZZ_CORPUS="$BATS_TEST_TMPDIR/corpus" "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 0 anime
+  echo "$output"
+  [ "$status" -eq 1 ]
+  [[ "$output" == *"failed: anime"* ]]
+  kept=("$FUZZ_BUILD"/crashes/anime-crash-*)
+  [ "$(cat "${kept[0]}")" = CRASH ]
+  rm -f "$FUZZ_BUILD"/crashes/anime-crash-*
+  run "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 0 no-such-target
+  [ "$status" -eq 2 ]
+  [[ "$output" == *"no corpus for no-such-target"* ]]
+}

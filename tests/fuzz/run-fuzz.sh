@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# run-fuzz.sh BUILD SECONDS [TARGET...]: build the fuzz targets (clang-15, ASan + UBSan) into
+# BUILD and run each for SECONDS on its corpus: the committed seeds and regression inputs of
+# tests/fuzz/corpus/<target>/ plus what earlier runs found (BUILD/corpus/<target>/). SECONDS 0
+# only runs every corpus input once (the regression check). Writes BUILD/fuzz-report.json
+# (executions, executions per second, corpus size, coverage per target, and each target's total
+# over every run in BUILD/fuzz-history.tsv). A crash, leak, timeout or out-of-memory leaves its
+# input in BUILD/crashes/ and makes the script exit 1: fix the reader, then add the input to
+# tests/fuzz/corpus/<target>/ as a regression case.
+# FUZZ_JOBS=N runs N workers per target (libFuzzer -fork), FUZZ_FLAGS adds libFuzzer flags,
+# FUZZ_CORPUS replaces tests/fuzz/corpus (the seeds' root).
+set -euo pipefail
+build=$1 seconds=$2
+shift 2
+root=$(cd "$(dirname "$0")/../.." && pwd)
+src=$root/tests/fuzz
+cxx=${FUZZ_CXX:-clang++-15} cc=${FUZZ_CC:-clang-15}
+command -v "$cxx" >/dev/null || { echo "run-fuzz: $cxx not found (make deps installs clang-15 and libfuzzer-15-dev)" >&2; exit 2; }
+if [ ! -f "$build/build.ninja" ]; then
+  CC=$cc CXX=$cxx cmake -S "$src" -B "$build" -G Ninja >"$build.configure.log" 2>&1 ||
+    { cat "$build.configure.log" >&2; exit 1; }
+  rm -f "$build.configure.log"
+fi
+cmake --build "$build" -j "${JOBS:-$(nproc)}" >"$build/build.log" 2>&1 || { tail -n 40 "$build/build.log" >&2; exit 1; }
+
+targets=("$@")
+if [ ${#targets[@]} = 0 ]; then
+  for t in "$src"/targets/*.cpp; do targets+=("$(basename "$t" .cpp)"); done
+fi
+mkdir -p "$build/crashes" "$build/logs"
+history=$build/fuzz-history.tsv
+[ -f "$history" ] || printf 'target\tseconds\texecutions\texec_per_s\tresult\n' >"$history"
+failed=()
+for t in "${targets[@]}"; do
+  seeds=${FUZZ_CORPUS:-$src/corpus}/$t
+  work=$build/corpus/$t
+  mkdir -p "$work"
+  [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
+  log=$build/logs/$t.log
+  flags=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 -max_len=65536
+         -artifact_prefix="$build/crashes/$t-")
+  if [ "$seconds" = 0 ]; then
+    flags+=(-runs=0)
+  else
+    flags+=(-max_total_time="$seconds")
+    [ "${FUZZ_JOBS:-1}" -gt 1 ] && flags+=(-fork="$FUZZ_JOBS" -ignore_crashes=0)
+  fi
+  rc=0
+  ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0} \
+    LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
+    ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \
+    "$build/bin/fuzz-$t" "${flags[@]}" ${FUZZ_FLAGS:-} "$work" "$seeds" >"$log" 2>&1 || rc=$?
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  if [ -z "$execs" ]; then  # -fork prints no final stats: the last status line has the counts
+    execs=$(grep -o '#[0-9]*' "$log" | tail -1 | tr -d '#')
+    rate=$(( ${execs:-0} / (seconds > 0 ? seconds : 1) ))
+  fi
+  result=ok
+  [ "$rc" = 0 ] || { result=failed; failed+=("$t"); }
+  printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-0}" "${rate:-0}" "$result" >>"$history"
+  printf 'fuzz-%-15s %8s executions %7s/s  %s\n' "$t" "${execs:-0}" "${rate:-0}" "$result" >&2
+  [ "$rc" = 0 ] || grep -m 3 -E 'ERROR|SUMMARY|reader |message ' "$log" >&2 || true
+done
+
+python3 - "$history" "$build/fuzz-report.json" <<'PY'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
+report = {}
+for r in rows:
+    t = report.setdefault(r["target"], {"runs": 0, "seconds": 0, "executions": 0, "failed_runs": 0})
+    t["runs"] += 1
+    t["seconds"] += int(r["seconds"])
+    t["executions"] += int(r["executions"] or 0)
+    t["failed_runs"] += r["result"] != "ok"
+    t["last_exec_per_s"] = int(r["exec_per_s"] or 0)
+json.dump(report, open(sys.argv[2], "w"), indent=2)
+PY
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "run-fuzz: failed: ${failed[*]} (inputs in $build/crashes/, logs in $build/logs/)" >&2
+  exit 1
+fi

@@ -1,0 +1,9 @@
+// dnf.shape-prior and dnf.motion-prior (formats::read_prior_file).
+#include "common/formats/prior_file.hpp"
+#include "tests/fuzz/fuzz_reader.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return dnf::fuzz::check_h5_reader(data, size, [](const dnf::h5::Reader& r) {
+    dnf::formats::read_prior_file(r, r.format() == "dnf.motion-prior" ? "motion" : "shape");
+  });
+}
