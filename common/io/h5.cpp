@@ -482,8 +482,9 @@ struct Reader::Impl {
       // so a damaged file can crash or exhaust only the child.
       const std::vector<char>& bytes = image;
       const std::string& where = path;
-      const std::string what = io::run_isolated([&] { Reader::walk_image(bytes, where); },
-                                                (uint64_t(4) << 30) + uint64_t(bytes.size()) * 64, 120);
+      const std::string what =
+          io::run_isolated([&] { Reader::walk_image(bytes, where); }, io::trial_memory(bytes.size(), 1100),
+                           io::trial_seconds(bytes.size()));
       if (!what.empty()) bad("damaged HDF5 file (reading it " + what + ")");
     }
     // The core driver on a copy of the image, without a backing file. (H5LTopen_file_image leaks

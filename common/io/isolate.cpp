@@ -8,6 +8,11 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <thread>
+
+// Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
+// child clears it so a fuzzer does not record the child's crash as its own.
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
 
 namespace dnf::io {
 
@@ -23,24 +28,50 @@ constexpr bool kSanitized = false;
 #else
 constexpr bool kSanitized = false;
 #endif
+constexpr int kOutOfMemoryExit = 97;
+
+uint64_t resident_bytes() {
+  long size = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &size, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return uint64_t(resident) * uint64_t(sysconf(_SC_PAGESIZE));
+}
 }  // namespace
 
 std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_bytes, int seconds) {
+  if (seconds < 1) seconds = 1;
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) return "";
   if (pid == 0) {
     if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2);
+    // A crash is the answer the parent waits for: no handler (a sanitizer's, a fuzzer's) reports
+    // it, and no core file is written.
+    for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT}) signal(sig, SIG_DFL);
+    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
+    const rlimit no_core{0, 0};
+    setrlimit(RLIMIT_CORE, &no_core);
     if (!kSanitized) {  // a sanitizer's shadow memory is address space too
       long pages = 0;
       if (FILE* f = std::fopen("/proc/self/statm", "r")) {
         if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
         std::fclose(f);
       }
-      const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + rlim_t(extra_memory_bytes);
+      const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (rlim_t(4) << 30) + rlim_t(extra_memory_bytes);
       const rlimit r{limit, limit};
       setrlimit(RLIMIT_AS, &r);
     }
+    // Resident memory is watched as well (address-space limits do not work under a sanitizer,
+    // and a bomb can stay below one while touching gigabytes).
+    const uint64_t start = resident_bytes();
+    std::thread([start, extra_memory_bytes] {
+      for (;;) {
+        if (resident_bytes() > start + extra_memory_bytes) _exit(kOutOfMemoryExit);
+        usleep(2000);
+      }
+    }).detach();
     alarm(static_cast<unsigned>(seconds));
     try {
       fn();
@@ -55,7 +86,9 @@ std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
   if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) return "did not finish in " + std::to_string(seconds) + " s";
   if (WIFSIGNALED(status)) return "crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
-  return "ran out of memory or aborted";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit)
+    return "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB";
+  return "failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
 }
 
 }  // namespace dnf::io

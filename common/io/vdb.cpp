@@ -136,7 +136,8 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
     const std::string stored(bytes.data() + at, kChecksumDigits);
     if (stored != checksum_digits(bytes, static_cast<size_t>(at)))
       throw InputError("OpenVDB file damaged (checksum mismatch)", where);
-  } else if (const std::string what = run_isolated([&] { parse_grids(bytes); }, (uint64_t(4) << 30) + bytes.size() * 64, 60);
+  } else if (const std::string what = run_isolated([&] { parse_grids(bytes); }, trial_memory(bytes.size(), 64),
+                                                   trial_seconds(bytes.size()));
              !what.empty()) {
     throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
   }

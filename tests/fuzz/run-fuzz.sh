@@ -6,7 +6,7 @@
 # (executions, executions per second, corpus size, coverage per target, and each target's total
 # over every run in BUILD/fuzz-history.tsv). A crash, leak, timeout or out-of-memory leaves its
 # input in BUILD/crashes/ and makes the script exit 1: fix the reader, then add the input to
-# tests/fuzz/corpus/<target>/ as a regression case.
+# tests/fuzz/corpus/<target>/ as a regression case (named regress-*).
 # FUZZ_JOBS=N runs N workers per target (libFuzzer -fork), FUZZ_FLAGS adds libFuzzer flags,
 # FUZZ_CORPUS replaces tests/fuzz/corpus (the seeds' root).
 set -euo pipefail
@@ -36,7 +36,7 @@ for t in "${targets[@]}"; do
   work=$build/corpus/$t
   mkdir -p "$work"
   [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
-  log=$build/logs/$t.log
+  log=$build/logs/$t.$$.log  # renamed to $t.log when done (runs in parallel do not mix)
   flags=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 -max_len=65536
          -artifact_prefix="$build/crashes/$t-")
   if [ "$seconds" = 0 ]; then
@@ -45,22 +45,29 @@ for t in "${targets[@]}"; do
     flags+=(-max_total_time="$seconds")
     [ "${FUZZ_JOBS:-1}" -gt 1 ] && flags+=(-fork="$FUZZ_JOBS" -ignore_crashes=0)
   fi
+  before=$(ls "$build/crashes")
   rc=0
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0} \
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
     ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \
     "$build/bin/fuzz-$t" "${flags[@]}" ${FUZZ_FLAGS:-} "$work" "$seeds" >"$log" 2>&1 || rc=$?
-  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  rate=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  execs=$( (grep -ao 'stat::number_of_executed_units: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
+  rate=$( (grep -ao 'stat::average_exec_per_sec: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
   if [ -z "$execs" ]; then  # -fork prints no final stats: the last status line has the counts
-    execs=$(grep -o '#[0-9]*' "$log" | tail -1 | tr -d '#')
+    execs=$( (grep -ao '^#[0-9]*' "$log" || true) | tail -1 | tr -d '#')
     rate=$(( ${execs:-0} / (seconds > 0 ? seconds : 1) ))
   fi
   result=ok
   [ "$rc" = 0 ] || { result=failed; failed+=("$t"); }
+  # Inputs written during a run that passed come from the readers' trial-parse children (a
+  # damaged file crashing a child is the reader working): not findings.
+  if [ "$rc" = 0 ]; then
+    comm -13 <(echo "$before") <(ls "$build/crashes") | while read -r f; do rm -f "$build/crashes/$f"; done
+  fi
   printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-0}" "${rate:-0}" "$result" >>"$history"
   printf 'fuzz-%-15s %8s executions %7s/s  %s\n' "$t" "${execs:-0}" "${rate:-0}" "$result" >&2
-  [ "$rc" = 0 ] || grep -m 3 -E 'ERROR|SUMMARY|reader |message ' "$log" >&2 || true
+  [ "$rc" = 0 ] || grep -a -m 3 -E 'ERROR|SUMMARY|reader |message ' "$log" >&2 || true
+  mv -f "$log" "$build/logs/$t.log"
 done
 
 python3 - "$history" "$build/fuzz-report.json" <<'PY'
