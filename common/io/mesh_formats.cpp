@@ -270,11 +270,17 @@ Mesh parse_ply(const std::vector<char>& bytes, const std::string& where) {
     }
     if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) throw InputError("PLY vertex element lacks x, y or z", where);
     if (is_face && ilist < 0) throw InputError("PLY face element lacks vertex_indices", where);
-    // A binary body must be long enough for the fixed-size parts before we allocate.
+    if (e.props.empty()) continue;  // rows without properties hold no bytes
+    // The body must be long enough for the rows before we allocate: binary rows take their
+    // fixed-size parts, ASCII rows at least two bytes ("0 ") per property.
     if (enc == Enc::Binary) {
       int64_t fixed = 0;
       for (const auto& pr : e.props) fixed += type_size(pr.count_type.empty() ? pr.type : pr.count_type);
       if (fixed > 0 && e.count > (end - p) / fixed) throw InputError("file ends early (truncated?)", where);
+    } else if (e.count > (end - p) / (2 * static_cast<int64_t>(e.props.size()))) {
+      throw InputError("file ends early: element " + one_line(e.name, 40) + " promises " + std::to_string(e.count) +
+                           " rows",
+                       where);
     }
     if (is_vertex) m.vertices.reserve(static_cast<size_t>(e.count));
     for (int64_t r = 0; r < e.count; ++r) {
@@ -285,7 +291,12 @@ Mesh parse_ply(const std::vector<char>& bytes, const std::string& where) {
           const double n = value(pr.count_type);
           if (n < 0 || n > 1000) throw InputError("PLY list with " + std::to_string(n) + " entries", where);
           idx.clear();
-          for (int i = 0; i < static_cast<int>(n); ++i) idx.push_back(static_cast<int64_t>(value(pr.type)));
+          for (int i = 0; i < static_cast<int>(n); ++i) {
+            const double q = value(pr.type);
+            if (!(std::abs(q) <= 4e18) || q != std::floor(q))
+              throw InputError("PLY list entry " + std::to_string(q) + " is not an integer index", where);
+            idx.push_back(static_cast<int64_t>(q));
+          }
           if (is_face && static_cast<int>(k) == ilist) {
             for (int64_t q : idx)
               if (q < 0 || q >= m.num_vertices())
@@ -296,6 +307,9 @@ Mesh parse_ply(const std::vector<char>& bytes, const std::string& where) {
           }
         } else {
           const double x = value(pr.type);
+          if (is_vertex && (static_cast<int>(k) == ix || static_cast<int>(k) == iy || static_cast<int>(k) == iz) &&
+              !(std::abs(x) <= std::numeric_limits<float>::max()))
+            throw InputError("vertex " + std::to_string(r) + " has a coordinate that is not a finite float", where);
           if (is_vertex && static_cast<int>(k) == ix) v[0] = static_cast<float>(x);
           if (is_vertex && static_cast<int>(k) == iy) v[1] = static_cast<float>(x);
           if (is_vertex && static_cast<int>(k) == iz) v[2] = static_cast<float>(x);

@@ -453,6 +453,27 @@ TEST(Anime, CountsWhoseProductPassesTwoToThe63AreRefusedBySize) {
   expect_invalid([&] { io::parse_anime(b, "huge.anime"); }, "does not match its header");
 }
 
+TEST(Ply, CountsBeyondTheBodyHugeIndicesAndOutOfRangeCoordinatesAreRefused) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const auto bytes = [](const std::string& t) { return std::vector<char>(t.begin(), t.end()); };
+  expect_invalid([&] { io::parse_ply(bytes(head + "0 0 0\n1 0 0\n0 1 1e300\n3 0 1 2\n"), "far.ply"); }, "not a finite float");
+  expect_invalid([&] { io::parse_ply(bytes(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 88888888888888888888\n"), "idx.ply"); },
+                 "not an integer index");
+  expect_invalid(
+      [&] {
+        io::parse_ply(bytes("ply\nformat ascii 1.0\nelement vertex 2147483647\nproperty float x\nproperty float y\n"
+                            "property float z\nend_header\n0 0 0\n"),
+                      "count.ply");
+      },
+      "promises 2147483647 rows");
+  // An element without properties holds no bytes: skipped however large its count.
+  const Mesh m = io::parse_ply(bytes("ply\nformat ascii 1.0\nelement junk 2147483647\n" + head.substr(21) +
+                                     "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                               "junk.ply");
+  EXPECT_EQ(m.num_faces(), 1);
+}
+
 TEST(Errors, MessagesFromFileContentStayOnOneLine) {
   const InputError e(std::string("line 3: 'a\nb\rc\x01' is not a number"), "x.obj");
   EXPECT_EQ(std::string(e.what()), "line 3: 'a?b?c?' is not a number (x.obj)");
