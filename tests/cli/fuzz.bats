@@ -9,7 +9,8 @@ setup_file() {
 }
 
 @test "fuzz: every target survives its corpus and 10 s of fuzzing" {
-  run env JOBS=2 "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 10
+  # A fixed seed: the same mutations every run, so a failure here reproduces.
+  run env JOBS=2 FUZZ_FLAGS=-seed=1 "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 10
   echo "$output"
   [ "$status" -eq 0 ]
   # Every target ran and executed inputs beyond its corpus.
