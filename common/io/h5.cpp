@@ -324,8 +324,13 @@ void append_trailer(std::vector<char>& b) {
 // True (and the trailer removed) when the image has a trailer that matches; false when it has
 // none (a dnf4d 0.2 file or another program's); InputError when it has one that does not match.
 bool strip_trailer(std::vector<char>& b, const std::string& where) {
-  if (b.size() < kTrailerBytes || std::memcmp(b.data() + b.size() - kTrailerBytes, kTrailerMagic, 8) != 0)
+  if (b.size() < kTrailerBytes || std::memcmp(b.data() + b.size() - kTrailerBytes, kTrailerMagic, 8) != 0) {
+    // Our magic elsewhere near the end: one of our files with bytes added or removed.
+    const size_t from = b.size() > (size_t(1) << 20) ? b.size() - (size_t(1) << 20) : 0;
+    if (memmem(b.data() + from, b.size() - from, kTrailerMagic, 8))
+      throw InputError("damaged HDF5 file (the dnf4d trailer is not at the end: bytes added or removed)", where);
     return false;
+  }
   uint64_t length = 0, sum = 0;
   std::memcpy(&length, b.data() + b.size() - 16, 8);
   std::memcpy(&sum, b.data() + b.size() - 8, 8);

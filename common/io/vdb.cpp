@@ -3,6 +3,7 @@
 
 #include <openvdb/io/Stream.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -136,6 +137,8 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
     const std::string stored(bytes.data() + at, kChecksumDigits);
     if (stored != checksum_digits(bytes, static_cast<size_t>(at)))
       throw InputError("OpenVDB file damaged (checksum mismatch)", where);
+  } else if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey, std::strlen(kChecksumKey))) {
+    throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
   } else if (const std::string what = run_isolated([&] { parse_grids(bytes); }, trial_memory(bytes.size(), 64),
                                                    trial_seconds(bytes.size()));
              !what.empty()) {

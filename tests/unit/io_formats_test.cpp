@@ -438,6 +438,9 @@ TEST(H5, TrailerChecksumCatchesDamageAndFilesWithoutOneAreTriedInAChild) {
     bad[at] ^= 0x01;
     expect_invalid([&] { h5::Reader r(bad, "flip.h5"); }, "flip.h5");
   }
+  auto grown = good;
+  grown.push_back('x');  // a byte after the trailer
+  expect_invalid([&] { h5::Reader r(grown, "grown.h5"); }, "bytes added or removed");
   // Without the trailer (dnf4d 0.2 files): read after the trial read, same contents.
   const std::vector<char> old(good.begin(), good.end() - 24);
   h5::Reader r(old, "old.h5");
