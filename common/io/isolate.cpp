@@ -30,13 +30,18 @@ constexpr bool kSanitized = false;
 #endif
 constexpr int kOutOfMemoryExit = 97;
 
-uint64_t resident_bytes() {
+// /proc/self/statm: the address-space size and the resident set, in bytes.
+struct Statm {
+  uint64_t size = 0, resident = 0;
+};
+Statm statm() {
   long size = 0, resident = 0;
   if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-    if (std::fscanf(f, "%ld %ld", &size, &resident) != 2) resident = 0;
+    if (std::fscanf(f, "%ld %ld", &size, &resident) != 2) size = resident = 0;
     std::fclose(f);
   }
-  return uint64_t(resident) * uint64_t(sysconf(_SC_PAGESIZE));
+  const uint64_t page = uint64_t(sysconf(_SC_PAGESIZE));
+  return {uint64_t(size) * page, uint64_t(resident) * page};
 }
 }  // namespace
 
@@ -53,22 +58,17 @@ std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_
     if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
     const rlimit no_core{0, 0};
     setrlimit(RLIMIT_CORE, &no_core);
+    const Statm at_start = statm();
     if (!kSanitized) {  // a sanitizer's shadow memory is address space too
-      long pages = 0;
-      if (FILE* f = std::fopen("/proc/self/statm", "r")) {
-        if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
-        std::fclose(f);
-      }
-      const rlim_t limit = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + (rlim_t(4) << 30) + rlim_t(extra_memory_bytes);
+      const rlim_t limit = rlim_t(at_start.size) + (rlim_t(4) << 30) + rlim_t(extra_memory_bytes);
       const rlimit r{limit, limit};
       setrlimit(RLIMIT_AS, &r);
     }
     // Resident memory is watched as well (address-space limits do not work under a sanitizer,
     // and a bomb can stay below one while touching gigabytes).
-    const uint64_t start = resident_bytes();
-    std::thread([start, extra_memory_bytes] {
+    std::thread([start = at_start.resident, extra_memory_bytes] {
       for (;;) {
-        if (resident_bytes() > start + extra_memory_bytes) _exit(kOutOfMemoryExit);
+        if (statm().resident > start + extra_memory_bytes) _exit(kOutOfMemoryExit);
         usleep(2000);
       }
     }).detach();

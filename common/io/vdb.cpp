@@ -30,7 +30,7 @@ namespace {
 // before OpenVDB, which trusts sizes and indices in the trees, parses it.
 constexpr const char* kChecksumKey = "dnf_checksum";
 constexpr size_t kChecksumDigits = 16;
-constexpr uint32_t kFirstModernVersion = 222;  // the header layout scan_header knows (OpenVDB 3+)
+constexpr uint32_t kFirstModernVersion = 222;  // the header layout find_checksum knows (OpenVDB 3+)
 
 struct Cursor {
   const std::vector<char>& b;
@@ -43,6 +43,14 @@ struct Cursor {
   }
   bool skip(size_t n) {
     if (n > b.size() - at) return false;
+    at += n;
+    return true;
+  }
+  // A length-prefixed string (uint32 length, then the bytes), as OpenVDB writes names.
+  bool text(std::string& out) {
+    uint32_t n = 0;
+    if (!take(&n, 4) || n > b.size() - at) return false;
+    out.assign(b.data() + at, n);
     at += n;
     return true;
   }
@@ -62,15 +70,10 @@ int64_t find_checksum(const std::vector<char>& b, const std::string& where) {
   uint32_t count = 0;
   if (!c.take(&count, 4)) throw InputError("OpenVDB metadata truncated", where);
   for (uint32_t i = 0; i < count; ++i) {
-    uint32_t n = 0;
     std::string name, type;
-    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
-    name.assign(b.data() + c.at, n);
-    c.at += n;
-    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
-    type.assign(b.data() + c.at, n);
-    c.at += n;
-    if (!c.take(&n, 4) || n > b.size() - c.at) throw InputError("OpenVDB metadata truncated", where);
+    uint32_t n = 0;
+    if (!c.text(name) || !c.text(type) || !c.take(&n, 4) || n > b.size() - c.at)
+      throw InputError("OpenVDB metadata truncated", where);
     if (name == kChecksumKey && type == openvdb::StringMetadata::staticTypeName() && n == kChecksumDigits)
       return static_cast<int64_t>(c.at);
     c.at += n;
