@@ -50,10 +50,11 @@ if(TORCH_CUDA_LIBRARIES)
   add_compile_definitions(DNF_WITH_CUDA=1)
   message(STATUS "dnf4d: libtorch has CUDA: GPU paths and tests are built")
 endif()
-# A libtorch built with the old C++ ABI (some PyTorch wheels) fixes the ABI of everything that
-# passes std::string to it, which is all of our code.
-if(TORCH_CXX_FLAGS MATCHES "_GLIBCXX_USE_CXX11_ABI=0")
-  add_compile_options(-D_GLIBCXX_USE_CXX11_ABI=0)
+# libtorch fixes the C++ ABI of everything that passes std::string to it, which is all of our
+# code (some PyTorch wheels use the old one). Every target gets the same definition, so that the
+# OpenVDB precompiled header is also valid in the torch-linked files that use it.
+if(TORCH_CXX_FLAGS MATCHES "_GLIBCXX_USE_CXX11_ABI=([01])")
+  add_compile_options(-D_GLIBCXX_USE_CXX11_ABI=${CMAKE_MATCH_1})
 endif()
 
 # Everything that uses libtorch links this; nothing else sees torch's headers.
@@ -73,6 +74,17 @@ if(DNF_PCH)
     target_link_libraries(dnf_vdb_pch PUBLIC OpenVDB::openvdb TBB::tbb)
     target_precompile_headers(dnf_vdb_pch PRIVATE <openvdb/openvdb.h> <openvdb/tools/VolumeToMesh.h>)
   endif()
+endif()
+
+# Unity builds: each target's sources are compiled in batches of up to 8 files per translation
+# unit. A libtorch translation unit costs about 20 s before its own code (loading the precompiled
+# header and instantiating what it declares), so one unit of six nn files compiles in about the
+# time of one of them. DNF_UNITY=OFF compiles each file on its own (for a quick warm rebuild of
+# one file, or to find a file that does not compile alone).
+option(DNF_UNITY "Compile each target's sources in batches (unity build)" ON)
+if(DNF_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-sign-compare -Winvalid-pch)

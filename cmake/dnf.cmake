@@ -48,6 +48,12 @@ function(dnf_use_pch target kind)
     set(marker "<openvdb/")
   endif()
   get_target_property(srcs ${target} SOURCES)
+  # In a unity build the torch-free sources of a target of several files share a batch, and the
+  # header with it (one batch of six files costs about what one file costs on its own).
+  list(LENGTH srcs n)
+  if(DNF_UNITY AND n GREATER 1)
+    return()
+  endif()
   foreach(src ${srcs})
     get_filename_component(abs ${src} ABSOLUTE BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
     dnf_includes_marker(${abs} "${marker}" needs)
@@ -55,6 +61,12 @@ function(dnf_use_pch target kind)
       set_source_files_properties(${src} TARGET_DIRECTORY ${target} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
     endif()
   endforeach()
+endfunction()
+
+# dnf_single_file(TARGET): a target of one file compiles it on its own (a unity batch of one
+# gains nothing, and keeps the header choice of dnf_use_pch per file).
+function(dnf_single_file target)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD OFF)
 endfunction()
 
 # dnf_library(NAME DEPS ... [PRIVATE_DEPS ...] [TORCH] [VDB]) : common/<name>/*.cpp -> static
@@ -96,6 +108,10 @@ function(dnf_program name)
   cmake_parse_arguments(A "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   add_executable(${name} ${srcs})
+  list(LENGTH srcs n)
+  if(n EQUAL 1)
+    dnf_single_file(${name})
+  endif()
   target_link_libraries(${name} PRIVATE ${A_DEPS} dnf_cli dnf_io ${TCMALLOC_LIB})
   # Mains are thin and torch-free; the OpenVDB header serves those that reach meshes or grids.
   if(NOT DNF_MINIMAL)

@@ -12,8 +12,8 @@ namespace dnf::formats {
 using nlohmann::json;
 
 namespace {
-constexpr int kMajor = 1;
-std::string layer_group(size_t l) { return "dictionary/layer" + std::to_string(l) + "/"; }
+constexpr int kDictionaryMajor = 1;
+std::string dictionary_layer_group(size_t l) { return "dictionary/layer" + std::to_string(l) + "/"; }
 }  // namespace
 
 std::string dictionary_format(const std::string& kind) { return "dnf." + kind + "-dict"; }
@@ -30,7 +30,7 @@ void write_dictionary_file(h5::Writer& w, const DictionaryFile& f) {
   w.set_attr("token_layout", layout_to_json(f.layout).dump());
   for (size_t l = 0; l < f.layers.size(); ++l) {
     const DictionaryLayer& L = f.layers[l];
-    const std::string g = layer_group(l);
+    const std::string g = dictionary_layer_group(l);
     w.write(g + "U", L.U);
     w.write(g + "Vt", L.Vt);
     w.write(g + "bias", L.bias);
@@ -59,7 +59,7 @@ DictionaryFile read_dictionary_file(const h5::Reader& r, const std::string& kind
   const std::string got = fmt == "dnf.shape-dict" ? "shape" : "motion";
   if (!kind.empty() && got != kind)
     throw InputError("is a " + got + " dictionary, expected a " + kind + " dictionary", r.path());
-  r.expect_format(fmt, kMajor);
+  r.expect_format(fmt, kDictionaryMajor);
   DictionaryFile f;
   const std::string where = r.path() + ": network";
   const json net = json_object(r.attr("", "network"), "network", where);
@@ -85,7 +85,7 @@ DictionaryFile read_dictionary_file(const h5::Reader& r, const std::string& kind
   if (with_network) {
     const auto shapes = f.config.layer_shapes();
     for (size_t l = 0; l < shapes.size(); ++l) {
-      const std::string g = layer_group(l);
+      const std::string g = dictionary_layer_group(l);
       const int64_t out = shapes[l].out, in = shapes[l].in, kl = f.ranks[l];
       DictionaryLayer L;
       L.U = r.read_f32(g + "U", {out, kl});

@@ -9,8 +9,8 @@
 namespace dnf::formats {
 
 namespace {
-constexpr int kMajor = 1;
-std::string layer_group(size_t l) { return "network/layer" + std::to_string(l) + "/"; }
+constexpr int kFieldMajor = 1;
+std::string field_layer_group(size_t l) { return "network/layer" + std::to_string(l) + "/"; }
 }  // namespace
 
 const char* field_format(const std::string& kind) { return kind == "motion" ? "dnf.motion-field" : "dnf.shape-field"; }
@@ -28,7 +28,7 @@ void write_field_file(h5::Writer& w, const FieldFile& f) {
   w.set_attr("network", f.config.to_json().dump());
   for (size_t l = 0; l < f.layers.size(); ++l) {
     const FieldLayer& L = f.layers[l];
-    const std::string g = layer_group(l);
+    const std::string g = field_layer_group(l);
     if (L.weight_norm) {
       w.write(g + "weight_v", L.weight);
       w.write(g + "weight_g", L.g);
@@ -47,12 +47,12 @@ FieldFile read_field_file(const h5::Reader& r, const std::string& kind) {
   const std::string got = field_file_kind(r);
   if (!kind.empty() && got != kind)
     throw InputError("is a " + got + " field, expected a " + kind + " field", r.path());
-  r.expect_format(field_format(got), kMajor);
+  r.expect_format(field_format(got), kFieldMajor);
   FieldFile f;
   f.config = FieldConfig::from_json(r.attr("", "network"), r.path() + ": network");
   if (f.config.kind != got) throw InputError("network kind '" + f.config.kind + "' does not match the format", r.path());
   for (int64_t l = 0; l < f.config.num_layers(); ++l) {
-    const std::string g = layer_group(l);
+    const std::string g = field_layer_group(l);
     const int64_t out = f.config.layer_out(l), in = f.config.layer_in(l);
     FieldLayer L;
     L.weight_norm = r.has(g + "weight_v");

@@ -7,8 +7,8 @@
 namespace dnf::formats {
 
 namespace {
-constexpr const char* kFormat = "dnf.generated";
-constexpr int kMajor = 1;
+constexpr const char* kGeneratedFormat = "dnf.generated";
+constexpr int kGeneratedMajor = 1;
 
 int64_t int_attr(const h5::Reader& r, const char* key) {
   const auto v = r.attr_or("", key, 0);
@@ -17,7 +17,7 @@ int64_t int_attr(const h5::Reader& r, const char* key) {
 }  // namespace
 
 void write_generated_file(h5::Writer& w, const GeneratedFile& g) {
-  w.set_format(kFormat, "1.0");
+  w.set_format(kGeneratedFormat, "1.0");
   w.write("shape_features", g.shape_features);
   if (g.has_motion()) w.write("motion_features", g.motion_features);
   w.write_strings("names", g.names);
@@ -32,7 +32,7 @@ void write_generated_file(h5::Writer& w, const GeneratedFile& g) {
 }
 
 GeneratedFile read_generated_file(const h5::Reader& r) {
-  r.expect_format(kFormat, kMajor);
+  r.expect_format(kGeneratedFormat, kGeneratedMajor);
   GeneratedFile g;
   g.shape_layout = layout_from_json(r.attr("", "shape_token_layout"), r.path() + ": shape_token_layout");
   g.shape_features = r.read_f32("shape_features", {-1, layout_size(g.shape_layout)});

@@ -7,12 +7,12 @@
 namespace dnf::formats {
 
 namespace {
-constexpr const char* kFormat = "dnf.metrics";
-constexpr int kMajor = 1;
+constexpr const char* kMetricsFormat = "dnf.metrics";
+constexpr int kMetricsMajor = 1;
 }  // namespace
 
 nlohmann::json metrics_document(const nlohmann::json& body, const h5::Provenance& prov) {
-  nlohmann::json doc = {{"format", kFormat},        {"format_version", "1.2"}, {"producer", prov.producer},
+  nlohmann::json doc = {{"format", kMetricsFormat},        {"format_version", "1.2"}, {"producer", prov.producer},
                         {"command", prov.command},  {"config", prov.config},   {"seed", prov.seed}};
   doc.update(body);
   return doc;
@@ -26,7 +26,7 @@ nlohmann::json read_metrics_file(const std::string& path) {
   } catch (const nlohmann::json::exception&) {
     throw InputError("not valid JSON", path);
   }
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  if (!j.is_object() || j.value("format", "") != kMetricsFormat)
     throw InputError("not a dnf.metrics report", path, "give the output of evaluate");
   const std::string v = j.value("format_version", "");
   int major = -1;
@@ -34,7 +34,7 @@ nlohmann::json read_metrics_file(const std::string& path) {
     major = std::stoi(v);
   } catch (...) {
   }
-  if (major < 0 || major > kMajor) throw InputError("format_version '" + v + "' is not one this program reads", path);
+  if (major < 0 || major > kMetricsMajor) throw InputError("format_version '" + v + "' is not one this program reads", path);
   return j;
 }
 

@@ -8,7 +8,7 @@
 namespace dnf::formats {
 
 namespace {
-constexpr int kMajor = 1;
+constexpr int kPriorMajor = 1;
 constexpr const char* kModel = "model/";
 
 void write_stats(h5::Writer& w, const std::string& prefix, const h5::Array<float>& mean, const h5::Array<float>& std) {
@@ -42,7 +42,7 @@ void write_prior_file(h5::Writer& w, const PriorFile& p) {
 }
 
 PriorFile read_prior_file(const h5::Reader& r, const std::string& kind) {
-  r.expect_format(prior_format(kind), kMajor);
+  r.expect_format(prior_format(kind), kPriorMajor);
   PriorFile p;
   p.kind = kind;
   p.model = json_object(r.attr("", "model"), "model", r.path());

@@ -11,7 +11,7 @@ namespace dnf::formats {
 namespace {
 constexpr const char* kSdfFormat = "dnf.sdf-samples";
 constexpr const char* kMotionFormat = "dnf.motion-samples";
-constexpr int kMajor = 1;
+constexpr int kSamplesMajor = 1;
 }  // namespace
 
 std::string sequence_name(const h5::Reader& r) {
@@ -40,7 +40,7 @@ void write_sdf_samples(h5::Writer& w, const SdfSamplesFile& f) {
 }
 
 SdfSamplesFile read_sdf_samples(const h5::Reader& r) {
-  r.expect_format(kSdfFormat, kMajor);
+  r.expect_format(kSdfFormat, kSamplesMajor);
   SdfSamplesFile f;
   auto points = r.read_f32("points", {-1, 3});
   const int64_t n = points.dim(0);
@@ -81,7 +81,7 @@ void write_motion_samples(h5::Writer& w, const MotionSamplesFile& f) {
 }
 
 MotionSamplesFile read_motion_samples(const h5::Reader& r) {
-  r.expect_format(kMotionFormat, kMajor);
+  r.expect_format(kMotionFormat, kSamplesMajor);
   MotionSamplesFile f;
   auto tri = r.read_i32("tri_ids", {-1});
   const int64_t n = tri.dim(0);

@@ -23,7 +23,10 @@ struct SilenceHdf5 {
 };
 const SilenceHdf5 silence_hdf5;
 
-// Closes an HDF5 handle with the right function when it goes out of scope.
+}  // namespace
+
+// Closes an HDF5 handle with the right function when it goes out of scope. Not in the anonymous
+// namespace: Writer::Impl and Reader::Impl, which have external linkage, hold one.
 class Handle {
  public:
   using Closer = herr_t (*)(hid_t);
@@ -53,6 +56,8 @@ class Handle {
   hid_t id_ = -1;
   Closer close_ = nullptr;
 };
+
+namespace {
 
 template <class T> hid_t mem_type();
 template <> hid_t mem_type<float>() { return H5T_NATIVE_FLOAT; }

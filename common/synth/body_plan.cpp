@@ -11,7 +11,6 @@ namespace dnf::synth {
 namespace {
 
 using V3 = Eigen::Vector3d;
-constexpr double kPi = 3.14159265358979323846;
 double deg(double d) { return d * kPi / 180.0; }
 
 class Builder {

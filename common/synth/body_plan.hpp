@@ -12,6 +12,8 @@
 
 namespace dnf::synth {
 
+inline constexpr double kPi = 3.14159265358979323846;
+
 enum class Role { Root, Chest, Neck, Head, Tail, LegUpper, LegLower, LegFoot, Arm, Spine };
 
 struct Bone {

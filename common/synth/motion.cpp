@@ -10,7 +10,6 @@
 namespace dnf::synth {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTau = 2 * kPi;
 
 // sin^2 bump on [a, b], 0 outside.

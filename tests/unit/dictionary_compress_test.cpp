@@ -43,13 +43,6 @@ double capsule(double x, double y, double z) {
   return std::sqrt(x * x + y * y + (z - c) * (z - c)) - 0.3;
 }
 
-h5::Provenance prov(const std::string& format) {
-  h5::Provenance p;
-  p.format = format;
-  p.producer = "dictionary_compress_test";
-  return p;
-}
-
 // `uniform` points in [-1, 1]^3 (kind 0) and `near` points with |sdf| < band (kind 1).
 void write_sdf_samples(const std::string& path, const std::string& name, const Sdf& f, int uniform, int near,
                        uint64_t seed) {
@@ -72,7 +65,7 @@ void write_sdf_samples(const std::string& path, const std::string& name, const S
     pts.insert(pts.end(), {float(x), float(y), float(z)});
     sdf.push_back(float(d));
   }
-  h5::Writer w(path, prov(""), true);
+  h5::Writer w(path, test::provenance("", "dictionary_compress_test"), true);
   formats::SdfSamplesFile file;
   file.name = name;
   file.samples = {pts, sdf, kind};
@@ -93,7 +86,7 @@ void write_motion_samples(const std::string& path, const std::string& name, int6
       pts.insert(pts.end(), {float(c * p0[3 * i] - s * p0[3 * i + 1]), float(s * p0[3 * i] + c * p0[3 * i + 1]),
                              p0[3 * i + 2]});
   }
-  h5::Writer w(path, prov(""), true);
+  h5::Writer w(path, test::provenance("", "dictionary_compress_test"), true);
   formats::MotionSamplesFile file;
   file.name = name;
   file.samples.surface = {std::vector<int32_t>(n, 0), std::vector<float>(3 * n, 1.0f / 3), std::vector<float>(n, 0.0f)};

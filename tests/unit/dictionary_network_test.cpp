@@ -42,9 +42,11 @@ std::vector<double> code_input(const dnf::test::SmallField& f, int64_t i, int64_
   return c;
 }
 
-class DictionaryNetworkTest : public ::testing::TestWithParam<std::string> {};
-
 }  // namespace
+
+// The kind of field ("shape", "motion"); outside the anonymous namespace, since the test classes
+// GoogleTest derives from it have external linkage.
+class DictionaryNetworkTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(DictionaryNetworkTest, FullRankRoundTripReproducesTheField) {
   torch::set_num_threads(1);

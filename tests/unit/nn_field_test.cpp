@@ -15,13 +15,6 @@ using namespace dnf;
 using namespace dnf::nn;
 
 namespace {
-h5::Provenance prov(const std::string& format) {
-  h5::Provenance p;
-  p.format = format;
-  p.producer = "nn_field_test";
-  return p;
-}
-
 FieldConfig small_config(const std::string& kind = "shape") {
   FieldConfig c;
   c.kind = kind;
@@ -166,7 +159,7 @@ TEST(FieldFile, SaveLoadIsExact) {
   f.loss = {0.5f, 0.25f};
   const std::string path = dir.file("motion.h5");
   {
-    h5::Writer w(path, prov(""), false);
+    h5::Writer w(path, test::provenance("", "nn_field_test"), false);
     write_field(w, f);
     w.commit();
   }

@@ -61,20 +61,13 @@ Samples make_samples(const Sdf& f, int uniform, int near, double band, uint64_t 
   return s;
 }
 
-h5::Provenance prov(const std::string& format) {
-  h5::Provenance p;
-  p.format = format;
-  p.producer = "nn_fit_test";
-  return p;
-}
-
 void write_sdf_samples(const std::string& path, const std::string& name, const Samples& s) {
   formats::SdfSamplesFile f;
   f.name = name;
   f.samples.points = s.points;
   f.samples.sdf = s.sdf;
   for (float d : s.sdf) f.samples.kind.push_back(std::abs(d) <= 0.02f ? formats::kNearSample : formats::kUniformSample);
-  h5::Writer w(path, prov(""), true);
+  h5::Writer w(path, test::provenance("", "nn_fit_test"), true);
   formats::write_sdf_samples(w, f);
   w.commit();
 }
@@ -176,7 +169,7 @@ void write_motion_samples(const std::string& path, const std::string& name, cons
   f.samples.surface.offsets.assign(n, 0.0f);
   f.samples.frames = frames;
   f.samples.points = pts;
-  h5::Writer w(path, prov(""), true);
+  h5::Writer w(path, test::provenance("", "nn_fit_test"), true);
   formats::write_motion_samples(w, f);
   w.commit();
 }
@@ -192,7 +185,7 @@ void write_shape_field(const std::string& path, const std::vector<std::string>& 
   f.net = FieldMLP(f.config);
   f.codes = torch::randn({static_cast<int64_t>(names.size()), code_dim}) * 0.05;
   f.names = names;
-  h5::Writer w(path, prov("dnf.shape-field"), true);
+  h5::Writer w(path, test::provenance("dnf.shape-field", "nn_fit_test"), true);
   write_field(w, f);
   w.commit();
 }

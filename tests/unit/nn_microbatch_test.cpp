@@ -15,7 +15,9 @@ void expect_covers(int64_t items, int64_t frames, int64_t points, int64_t max_ro
   const auto plan = plan_chunks(items, frames, points, max_rows, min_chunks);
   std::vector<int> seen(items * frames * points, 0);
   for (const auto& c : plan) {
-    if (max_rows > 0) EXPECT_LE(c.rows(), max_rows);
+    if (max_rows > 0) {
+      EXPECT_LE(c.rows(), max_rows);
+    }
     for (int64_t i = c.item_lo; i < c.item_hi; ++i)
       for (int64_t f = c.frame_lo; f < c.frame_hi; ++f)
         for (int64_t p = c.point_lo; p < c.point_hi; ++p) ++seen[(i * frames + f) * points + p];

@@ -124,4 +124,11 @@ Mesh make_capsule(float radius, float half_length, int segments) {
   return m;
 }
 
+h5::Provenance provenance(const std::string& format, const std::string& producer) {
+  h5::Provenance p;
+  p.format = format;
+  p.producer = producer;
+  return p;
+}
+
 }  // namespace dnf::test

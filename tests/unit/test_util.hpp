@@ -2,6 +2,7 @@
 #pragma once
 #include <string>
 
+#include "common/io/h5.hpp"
 #include "common/io/mesh.hpp"
 
 namespace dnf::test {
@@ -24,5 +25,8 @@ Mesh make_box(float hx, float hy, float hz);             // 12 triangles
 Mesh make_torus(float major, float minor, int nu, int nv);
 Mesh make_capsule(float radius, float half_length, int segments);  // along z
 bool file_exists(const std::string& path);
+
+// Provenance of a file a test writes: its format and the test as producer.
+h5::Provenance provenance(const std::string& format, const std::string& producer);
 
 }  // namespace dnf::test
