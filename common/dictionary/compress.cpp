@@ -166,6 +166,7 @@ CompressSettings CompressSettings::from_json(const json& s, const std::string& k
     c.batch_instances = s.at("batch_instances");
     c.points_per_instance = s.at("points_per_instance");
     c.svd_reg = s.at("svd_reg");
+    c.precision = s.at("precision");
     if (kind == "shape") c.clamp = s.at("clamp");
     if (kind == "motion") c.loss = s.at("loss");
   } catch (const json::exception& e) {
@@ -310,6 +311,8 @@ CompressReport svd_compress(const CompressJob& job) {
   const double row_bytes = nn::detail::field_bytes_per_row(cfg, torch::kFloat32) * (path == EvalPath::kFactorised ? 2 : 1);
   const double fixed_bytes = 16.0 * double(coeffs.numel() + nn::parameter_count(*net)) +
                              (path == EvalPath::kComposed ? 12.0 * composed_values * double(B) : 0.0);
+  // The steps in the preset's precision; the errors before and after are measured in float32.
+  net->set_compute_type(nn::compute_type_for(s.precision, dev));
   cli::Progress progress("svd-compress", s.epochs);
   const double t0 = cli::now_seconds();
   int64_t steps = 0, evals = 0;
@@ -362,6 +365,7 @@ CompressReport svd_compress(const CompressJob& job) {
   }
   const double seconds = cli::now_seconds() - t0;
   progress.finish();
+  net->set_compute_type(torch::kFloat32);
   coeffs = coeffs.detach();
   // Without fine-tuning (0 epochs: the svd and latent variants) nothing changed since "before".
   const Errors e_after = s.epochs == 0 ? e_before : measure(data.instances, shape, s.clamp, dev, dict_model);

@@ -33,6 +33,7 @@ struct CompressSettings {
   // Weight of the orthogonality penalty sum_l ||U_l^T R^u_l||^2 + ||V_l^T R^v_l^T||^2 that keeps
   // the residual out of the kept SVD subspace (described in the paper, off in the released run).
   double svd_reg = 0;
+  std::string precision = "fp32";   // of the fine-tuning steps: "fp32" | "bf16" | "auto" (nn/field.hpp)
   static CompressSettings from_json(const nlohmann::json& section, const std::string& kind, const std::string& where);
   double lr_scale(int64_t epoch) const;  // lr_factor ^ floor(epoch / lr_interval)
 };

@@ -20,7 +20,10 @@ cli::KeyTable compress_keys() {
       cli::text_key("loss", {"l1", "mse"}, "Motion: position loss"),
       cli::real_key("svd_reg", 0, 1e6,
                     "Weight of the orthogonality penalty keeping the residual out of the kept SVD subspace (0: off, as "
-                    "the released run)")};
+                    "the released run)"),
+      cli::text_key("precision", {"fp32", "bf16", "auto"},
+                    "Fine-tuning products of the hidden layers: fp32, bf16 or auto (bf16 where the CPU or GPU has "
+                    "native bf16); the reconstruction errors are measured in fp32")};
   k[9].only_section = "shape_dict";
   k[10].only_section = "motion_dict";
   return k;

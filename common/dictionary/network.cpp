@@ -59,14 +59,19 @@ DictionaryLayerImpl::DictionaryLayerImpl(int64_t out_, int64_t in_, int64_t k_, 
   Rv = register_parameter("Rv", torch::zeros({r, in}));
 }
 
-torch::Tensor DictionaryLayerImpl::forward_factorised(const torch::Tensor& h, const torch::Tensor& sigma,
-                                                      const torch::Tensor& rho) {
+namespace {
+torch::Tensor cast_to(const torch::Tensor& t, torch::ScalarType ct) { return t.scalar_type() == ct ? t : t.to(ct); }
+}  // namespace
+
+torch::Tensor DictionaryLayerImpl::forward_factorised(const torch::Tensor& h_in, const torch::Tensor& sigma,
+                                                      const torch::Tensor& rho, torch::ScalarType ct) {
   // (B, P, k) scaled per instance, then back to out: (k + r)(out + in) per point.
-  torch::Tensor t = torch::matmul(h, Vt.t()) * torch::exp(sigma).unsqueeze(1);
-  torch::Tensor y = torch::matmul(t, U.t()) + bias;
+  const torch::Tensor h = cast_to(h_in, ct);
+  torch::Tensor t = torch::matmul(h, cast_to(Vt, ct).t()) * cast_to(torch::exp(sigma), ct).unsqueeze(1);
+  torch::Tensor y = torch::matmul(t, cast_to(U, ct).t()) + cast_to(bias, ct);
   if (r > 0) {
-    torch::Tensor s = torch::matmul(h, Rv.t()) * torch::exp(rho).unsqueeze(1);
-    y = y + torch::matmul(s, Ru.t());
+    torch::Tensor s = torch::matmul(h, cast_to(Rv, ct).t()) * cast_to(torch::exp(rho), ct).unsqueeze(1);
+    y = y + torch::matmul(s, cast_to(Ru, ct).t());
   }
   return y;
 }
@@ -78,8 +83,9 @@ torch::Tensor DictionaryLayerImpl::compose(const torch::Tensor& sigma, const tor
   return w;
 }
 
-torch::Tensor DictionaryLayerImpl::forward_composed(const torch::Tensor& h, const torch::Tensor& w) {
-  return torch::baddbmm(bias.view({1, 1, out}), h, w.transpose(1, 2));
+torch::Tensor DictionaryLayerImpl::forward_composed(const torch::Tensor& h, const torch::Tensor& w,
+                                                    torch::ScalarType ct) {
+  return torch::baddbmm(cast_to(bias, ct).view({1, 1, out}), cast_to(h, ct), cast_to(w, ct).transpose(1, 2));
 }
 
 DictionaryNetworkImpl::DictionaryNetworkImpl(const FieldConfig& config, int64_t k, int64_t r)
@@ -149,11 +155,15 @@ torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const t
   torch::Tensor h = input;
   int64_t off = 0;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({h, input}, -1);
+    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({cast_to(h, compute_), cast_to(input, compute_)}, -1);
     const int64_t kl = ranks_[l];
-    h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_));
+    // The output layer in float32, as in nn's field: cheap, and keeps the output precise.
+    const bool hidden = l < config_.depth;
+    if (!hidden) h = h.to(torch::kFloat32);
+    h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_),
+                                       hidden ? compute_ : torch::kFloat32);
     off += kl + r_;
-    if (l < config_.depth) h = torch::relu(h);
+    if (hidden) h = torch::relu(h);
   }
   return finish(h, x);
 }
@@ -174,9 +184,11 @@ torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes
   const torch::Tensor input = input_of(codes, x);
   torch::Tensor h = input;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({h, input}, -1);
-    h = layers_[l]->forward_composed(h, w[l]);
-    if (l < config_.depth) h = torch::relu(h);
+    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({cast_to(h, compute_), cast_to(input, compute_)}, -1);
+    const bool hidden = l < config_.depth;
+    if (!hidden) h = h.to(torch::kFloat32);
+    h = layers_[l]->forward_composed(h, w[l], hidden ? compute_ : torch::kFloat32);
+    if (hidden) h = torch::relu(h);
   }
   return finish(h, x);
 }

@@ -30,12 +30,14 @@ EvalPath choose_path(const std::vector<LayerShape>& shapes, const std::vector<in
 class DictionaryLayerImpl : public torch::nn::Module {
  public:
   DictionaryLayerImpl(int64_t out, int64_t in, int64_t k, int64_t r);
-  // h (B, P, in), sigma (B, k), rho (B, r) -> (B, P, out).
-  torch::Tensor forward_factorised(const torch::Tensor& h, const torch::Tensor& sigma, const torch::Tensor& rho);
+  // h (B, P, in), sigma (B, k), rho (B, r) -> (B, P, out). `ct`: the precision of the products
+  // (the factors and h are cast per call; the factors themselves stay float32).
+  torch::Tensor forward_factorised(const torch::Tensor& h, const torch::Tensor& sigma, const torch::Tensor& rho,
+                                   torch::ScalarType ct = torch::kFloat32);
   // The per-instance weight W_i = U diag(e^sigma) V^T + R^u diag(e^rho) R^v: (B, out, in).
   torch::Tensor compose(const torch::Tensor& sigma, const torch::Tensor& rho);
-  // h (B, P, in), W (B, out, in) -> (B, P, out).
-  torch::Tensor forward_composed(const torch::Tensor& h, const torch::Tensor& w);
+  // h (B, P, in), W (B, out, in) -> (B, P, out), the product in `ct`.
+  torch::Tensor forward_composed(const torch::Tensor& h, const torch::Tensor& w, torch::ScalarType ct = torch::kFloat32);
 
   int64_t out, in, k, r;
   torch::Tensor U, Vt, bias;  // buffers (frozen): (out, k), (k, in), (out)
@@ -57,6 +59,11 @@ class DictionaryNetworkImpl : public torch::nn::Module {
   int64_t k() const { return k_; }
   int64_t r() const { return r_; }
   const std::vector<int64_t>& ranks() const { return ranks_; }
+  // Precision of the hidden layers' products, as nn's field (nn::FieldMLP::set_compute_type):
+  // kFloat32 (default) or kBFloat16; the composed weights, the factors, the coefficients, their
+  // gradients and the output layer stay float32.
+  void set_compute_type(torch::ScalarType t) { compute_ = t; }
+  torch::ScalarType compute_type() const { return compute_; }
   TokenLayout token_layout() const { return formats::token_layout(config_, k_, r_); }
   int64_t coeff_dim() const;  // sum over layers of k_l + r
   // (coeff_dim) [log s_0 (k_0), rho_0 = 0 (r) | ...]; only set by the field constructor.
@@ -89,6 +96,7 @@ class DictionaryNetworkImpl : public torch::nn::Module {
 
   FieldConfig config_;
   int64_t k_, r_;
+  torch::ScalarType compute_ = torch::kFloat32;
   std::vector<int64_t> ranks_;
   std::vector<DictionaryLayer> layers_;
   torch::Tensor init_coeffs_;

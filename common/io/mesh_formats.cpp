@@ -289,7 +289,9 @@ Mesh parse_ply(const std::vector<char>& bytes, const std::string& where) {
         const auto& pr = e.props[k];
         if (!pr.count_type.empty()) {
           const double n = value(pr.count_type);
-          if (n < 0 || n > 1000) throw InputError("PLY list with " + std::to_string(n) + " entries", where);
+          // Written so that NaN fails too (a float count type can hold one).
+          if (!(n >= 0 && n <= 1000) || n != std::floor(n))
+            throw InputError("PLY list with " + std::to_string(n) + " entries (not an integer in [0, 1000])", where);
           idx.clear();
           for (int i = 0; i < static_cast<int>(n); ++i) {
             const double q = value(pr.type);

@@ -2,7 +2,7 @@
 // build/bench/reference-workloads.jsonl), so our numbers sit next to the reference's row by row:
 //   shape_mlp_step          paper shape field, 4 x 4,096 points, one Adam step (fp32, bf16)
 //   pose_mlp_step           paper motion field, 16,384 point-frames (2 x 512 x 16), one step over all frames
-//   dict_ft_step            shape dictionary k 384, r 256 of the paper field, 4 x 4,096 points
+//   dict_ft_step            shape dictionary k 384, r 256 of the paper field, 4 x 4,096 points (fp32, bf16)
 //   diffusion_train_step    width 256, 4 blocks, 4 heads, batch 8: shape [8, 5454]; motion [8, 6, 10576], 384-d condition
 //   paper_transformer_forward  1280 wide, 32 blocks, 16 heads, batch 1, shape and motion (no grad)
 //   ddim_sample             4 samples of the small shape model + one motion window, 500 and 50 steps
@@ -115,11 +115,12 @@ void field_step(const std::string& kind, torch::ScalarType type) {
        timed(step, 1, 10, 20.0), 6.0 * macs_per_point(c) * rows);
 }
 
-void dict_step() {
+void dict_step(torch::ScalarType type) {
   const nn::FieldConfig c = paper_field("shape");
   const int64_t B = 4, P = 4096;
   torch::manual_seed(1);
   dictionary::DictionaryNetwork net(nn::FieldMLP(c), 384, 256, 1e-3);
+  net->set_compute_type(type);
   torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0).repeat({B, 1}).requires_grad_(true);
   const torch::Tensor codes = torch::randn({B, c.code_dim()}).mul_(0.01);
   const torch::Tensor x = torch::rand({B, P, 3}) * 2 - 1;
@@ -132,7 +133,8 @@ void dict_step() {
     net->forward(codes, coeffs, x, path).abs().mean().backward();
     adam.step();
   };
-  emit("dict_ft_step", path == dictionary::EvalPath::kComposed ? "fp32 composed" : "fp32 factorised",
+  const std::string precision = type == torch::kBFloat16 ? "bf16" : "fp32";
+  emit("dict_ft_step", precision + (path == dictionary::EvalPath::kComposed ? " composed" : " factorised"),
        {{"k", 384}, {"r", 256}, {"batch", B}, {"points", P}}, timed(step, 1, 10, 20.0));
 }
 
@@ -314,7 +316,8 @@ int main(int argc, char** argv) {
     for (auto t : {torch::kFloat32, torch::kBFloat16}) field_step("shape", t);
   if (want("pose_mlp_step"))
     for (auto t : {torch::kFloat32, torch::kBFloat16}) field_step("motion", t);
-  if (want("dict_ft_step")) dict_step();
+  if (want("dict_ft_step"))
+    for (auto t : {torch::kFloat32, torch::kBFloat16}) dict_step(t);
   if (want("diffusion_train_step"))
     for (auto t : {torch::kFloat32, torch::kBFloat16}) diffusion_step(t);
   if (want("paper_transformer_forward")) paper_forward();

@@ -341,6 +341,49 @@ TEST(SvdCompress, OrthogonalityPenaltyKeepsTheResidualOutOfTheKeptSubspace) {
   EXPECT_LT(overlap[1], 0.2 * overlap[0]);
 }
 
+TEST(SvdCompress, Bfloat16FineTuningFollowsTheFloat32LossCurve) {
+  // precision bf16 against fp32, same seed and data: the per-epoch loss curves agree within 8%
+  // over every 5-epoch window, and so do the reconstruction errors after fine-tuning (measured
+  // in float32 for both). This random small field is harsher than trained ones: measured 5.6%
+  // and 5.5% here, while the demo's motion dictionary ends at 0.00282 against fp32's 0.00281.
+  test::TempDir dir;
+  const auto f = test::make_small_field("shape", 3, 1, 43);
+  write_small_field(f, dir.file("field.h5"));
+  std::vector<std::string> samples;
+  const Sdf fs[3] = {sphere, box, torus};
+  for (int i = 0; i < 3; ++i) {
+    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(samples.back(), f.names[i], fs[i], 300, 300, i);
+  }
+  std::vector<float> curve[2];
+  double after[2] = {0, 0};
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::string out = dir.file("d" + std::to_string(pass) + ".h5");
+    CompressJob job = job_for("shape", dir.file("field.h5"), samples, out);
+    job.settings.k = 4;
+    job.settings.r = 4;
+    job.settings.epochs = 40;
+    job.settings.lr = 1e-2;
+    job.settings.precision = pass == 0 ? "fp32" : "bf16";
+    after[pass] = svd_compress(job).error_after;
+    curve[pass] = formats::read_dictionary_file(out).loss;
+  }
+  ASSERT_EQ(curve[0].size(), 40u);
+  ASSERT_EQ(curve[1].size(), 40u);
+  double worst = 0;
+  for (size_t e = 0; e + 5 <= curve[0].size(); e += 5) {
+    double a = 0, b = 0;
+    for (size_t i = e; i < e + 5; ++i) a += curve[0][i], b += curve[1][i];
+    worst = std::max(worst, std::abs(b - a) / a);
+  }
+  std::printf("loss fp32 %.5f -> %.5f, bf16 %.5f -> %.5f, worst 5-epoch difference %.2f%%; error after %.5f / %.5f\n",
+              curve[0].front(), curve[0].back(), curve[1].front(), curve[1].back(), 100 * worst, after[0], after[1]);
+  EXPECT_LT(curve[0].back(), 0.9 * curve[0].front());  // the fine-tuning does learn
+  EXPECT_LT(worst, 0.08);
+  EXPECT_GT(worst, 0.0);  // the bf16 path did run
+  EXPECT_NEAR(after[1], after[0], 0.08 * after[0]);
+}
+
 TEST(SvdCompress, NewInstancesAgainstATrainedDictionaryKeepItsSharedPartsFrozen) {
   // make animate: a trained dictionary's U, V^T, bias and residual stay as they are; only the new
   // instance's coefficients are fine-tuned, from the dictionary's mean, and its error drops.

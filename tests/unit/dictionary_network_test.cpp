@@ -118,6 +118,49 @@ TEST_P(DictionaryNetworkTest, FactorisedAndComposedPathsAgree) {
   EXPECT_NEAR(net->energy()[8], 1.0, 1e-9);
 }
 
+TEST_P(DictionaryNetworkTest, Bfloat16ProductsStayCloseToFloat32OnBothPaths) {
+  // precision bf16: the hidden layers' products in bf16; the output (its layer in float32), the
+  // factors, the coefficients and their gradients stay float32 and close to the float32 pass.
+  torch::set_num_threads(1);
+  const std::string kind = GetParam();
+  dnf::test::TempDir dir;
+  const auto f = dnf::test::make_small_field(kind, 2, 2, 17);
+  write_small_field(f, dir.file("field.h5"));
+  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
+  const int64_t B = 3, P = 200;
+  torch::manual_seed(5);
+  const torch::Tensor start = net->initial_coefficients().unsqueeze(0) + 0.1 * torch::randn({B, net->coeff_dim()});
+  const torch::Tensor codes = torch::randn({B, w.config.code_dim()});
+  const torch::Tensor x = random_points(B, P, 6);
+  for (EvalPath path : {EvalPath::kFactorised, EvalPath::kComposed}) {
+    torch::Tensor out[2], grad_q[2], grad_r[2];
+    for (int pass = 0; pass < 2; ++pass) {
+      net->set_compute_type(pass == 0 ? torch::kFloat32 : torch::kBFloat16);
+      torch::Tensor q = start.clone().requires_grad_(true);
+      net->zero_grad();
+      out[pass] = net->forward(codes, q, x, path);
+      (out[pass] * out[pass]).sum().backward();
+      grad_q[pass] = q.grad().clone();
+      grad_r[pass] = net->layer(1)->Ru.grad().clone();
+    }
+    net->set_compute_type(torch::kFloat32);
+    const char* name = path == EvalPath::kFactorised ? "factorised" : "composed";
+    EXPECT_EQ(out[1].scalar_type(), torch::kFloat32) << name;
+    EXPECT_EQ(grad_q[1].scalar_type(), torch::kFloat32) << name;
+    EXPECT_EQ(net->layer(1)->Ru.scalar_type(), torch::kFloat32) << name;
+    const double scale = out[0].abs().max().item<double>();
+    const double diff = (out[1] - out[0]).abs().max().item<double>();
+    // Within 4% of the output's range (measured 3.3% on this random field's shape output).
+    EXPECT_LT(diff, 0.04 * scale + 1e-3) << kind << " " << name;
+    EXPECT_GT(diff, 0.0) << kind << " " << name;  // the bf16 products did run
+    for (const torch::Tensor* g : {grad_q, grad_r}) {
+      const double cos = (g[0] * g[1]).sum().item<double>() / (g[0].norm() * g[1].norm()).item<double>();
+      EXPECT_GT(cos, 0.99) << kind << " " << name;
+    }
+  }
+}
+
 TEST(DictionaryNetwork, PathChoiceFollowsPointsPerInstance) {
   const FieldConfig c = FieldConfig::from_json(
       nlohmann::json::parse(
