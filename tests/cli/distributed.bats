@@ -34,9 +34,9 @@ trainer() {
     fit-motion) echo fit-motion "$F"/*.motion.h5 --shape-field "$F/shape-field.h5" -o "$out" --preset tiny \
       --epochs "${E:-4}" --precision fp32 --threads 1 "$@" ;;
     svd-compress-shape) echo svd-compress --field "$F/shape-field.h5" "$F"/*.sdf.h5 -o "$out" --preset tiny \
-      --epochs "${E:-3}" --threads 1 "$@" ;;
+      --epochs "${E:-3}" --precision fp32 --threads 1 "$@" ;;
     svd-compress-motion) echo svd-compress --field "$F/motion-field.h5" "$F"/*.motion.h5 -o "$out" --preset tiny \
-      --epochs "${E:-2}" --threads 1 "$@" ;;
+      --epochs "${E:-2}" --precision fp32 --threads 1 "$@" ;;
     train-shape) echo train-shape "$F/shape-dict.h5" -o "$out" --preset tiny --epochs "${E:-3}" --threads 1 "$@" ;;
     train-motion) echo train-motion "$F/motion-dict.h5" --shape "$F/shape-dict.h5" -o "$out" --preset tiny \
       --epochs "${E:-2}" --threads 1 "$@" ;;
