@@ -59,9 +59,7 @@ DictionaryLayerImpl::DictionaryLayerImpl(int64_t out_, int64_t in_, int64_t k_, 
   Rv = register_parameter("Rv", torch::zeros({r, in}));
 }
 
-namespace {
-torch::Tensor cast_to(const torch::Tensor& t, torch::ScalarType ct) { return t.scalar_type() == ct ? t : t.to(ct); }
-}  // namespace
+using nn::cast_to;
 
 torch::Tensor DictionaryLayerImpl::forward_factorised(const torch::Tensor& h_in, const torch::Tensor& sigma,
                                                       const torch::Tensor& rho, torch::ScalarType ct) {
@@ -145,6 +143,17 @@ torch::Tensor DictionaryNetworkImpl::finish(const torch::Tensor& out, const torc
   return output_of(config_, out, x);
 }
 
+torch::ScalarType DictionaryNetworkImpl::layer_type(int64_t l) const {
+  // The output layer in float32, as in nn's field: cheap, and keeps the output precise.
+  return l < config_.depth ? compute_ : torch::kFloat32;
+}
+
+torch::Tensor DictionaryNetworkImpl::layer_input(const torch::Tensor& h, const torch::Tensor& input, int64_t l) const {
+  const torch::ScalarType ct = layer_type(l);
+  if (config_.has_skip() && l == config_.skip_layer) return torch::cat({cast_to(h, ct), cast_to(input, ct)}, -1);
+  return l < config_.depth ? h : h.to(torch::kFloat32);
+}
+
 torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const torch::Tensor& coeffs,
                                              const torch::Tensor& x, EvalPath path) {
   TORCH_CHECK(coeffs.dim() == 2 && coeffs.size(0) == x.size(0) && coeffs.size(1) == coeff_dim(),
@@ -155,15 +164,11 @@ torch::Tensor DictionaryNetworkImpl::forward(const torch::Tensor& codes, const t
   torch::Tensor h = input;
   int64_t off = 0;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({cast_to(h, compute_), cast_to(input, compute_)}, -1);
+    h = layer_input(h, input, l);
     const int64_t kl = ranks_[l];
-    // The output layer in float32, as in nn's field: cheap, and keeps the output precise.
-    const bool hidden = l < config_.depth;
-    if (!hidden) h = h.to(torch::kFloat32);
-    h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_),
-                                       hidden ? compute_ : torch::kFloat32);
+    h = layers_[l]->forward_factorised(h, coeffs.narrow(1, off, kl), coeffs.narrow(1, off + kl, r_), layer_type(l));
     off += kl + r_;
-    if (hidden) h = torch::relu(h);
+    if (l < config_.depth) h = torch::relu(h);
   }
   return finish(h, x);
 }
@@ -184,11 +189,8 @@ torch::Tensor DictionaryNetworkImpl::forward_composed(const torch::Tensor& codes
   const torch::Tensor input = input_of(codes, x);
   torch::Tensor h = input;
   for (int64_t l = 0; l <= config_.depth; ++l) {
-    if (config_.has_skip() && l == config_.skip_layer) h = torch::cat({cast_to(h, compute_), cast_to(input, compute_)}, -1);
-    const bool hidden = l < config_.depth;
-    if (!hidden) h = h.to(torch::kFloat32);
-    h = layers_[l]->forward_composed(h, w[l], hidden ? compute_ : torch::kFloat32);
-    if (hidden) h = torch::relu(h);
+    h = layers_[l]->forward_composed(layer_input(h, input, l), w[l], layer_type(l));
+    if (l < config_.depth) h = torch::relu(h);
   }
   return finish(h, x);
 }

@@ -93,6 +93,10 @@ class DictionaryNetworkImpl : public torch::nn::Module {
   void make_layers();
   torch::Tensor input_of(const torch::Tensor& codes, const torch::Tensor& x) const;
   torch::Tensor finish(const torch::Tensor& out, const torch::Tensor& x) const;
+  // Layer l's precision (compute_ for the hidden layers, float32 for the output layer) and its
+  // input: h, with the network input appended at the skip layer, in that precision.
+  torch::ScalarType layer_type(int64_t l) const;
+  torch::Tensor layer_input(const torch::Tensor& h, const torch::Tensor& input, int64_t l) const;
 
   FieldConfig config_;
   int64_t k_, r_;

@@ -12,8 +12,8 @@ constexpr int kMetricsMajor = 1;
 }  // namespace
 
 nlohmann::json metrics_document(const nlohmann::json& body, const h5::Provenance& prov) {
-  nlohmann::json doc = {{"format", kMetricsFormat},        {"format_version", "1.2"}, {"producer", prov.producer},
-                        {"command", prov.command},  {"config", prov.config},   {"seed", prov.seed}};
+  nlohmann::json doc = {{"format", kMetricsFormat}, {"format_version", "1.2"}, {"producer", prov.producer},
+                        {"command", prov.command}, {"config", prov.config},   {"seed", prov.seed}};
   doc.update(body);
   return doc;
 }

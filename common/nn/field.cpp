@@ -57,7 +57,7 @@ torch::ScalarType compute_type_for(const std::string& precision, torch::Device d
 torch::Tensor FieldMLPImpl::forward(const torch::Tensor& code_in, const torch::Tensor& enc_in) {
   const int64_t C = config_.code_dim();
   const auto ct = compute_;
-  auto cast = [ct](const torch::Tensor& t) { return t.scalar_type() == ct ? t : t.to(ct); };
+  auto cast = [ct](const torch::Tensor& t) { return cast_to(t, ct); };
   const torch::Tensor code = cast(code_in), enc = cast(enc_in);
   TORCH_CHECK(code.dim() == 3 && code.size(2) == C, "FieldMLP: code must be (B, G, ", C, ")");
   TORCH_CHECK(enc.dim() == 3 && enc.size(2) == config_.encoding_dim() && enc.size(0) == code.size(0),

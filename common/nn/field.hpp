@@ -69,6 +69,9 @@ struct Field {
   std::vector<float> loss;     // per epoch
 };
 
+// `t` in precision `ct` (itself when it already is): the per-call cast of the compute types.
+inline torch::Tensor cast_to(const torch::Tensor& t, torch::ScalarType ct) { return t.scalar_type() == ct ? t : t.to(ct); }
+
 // "fp32" -> kFloat32, "bf16" -> kBFloat16, "auto" -> kBFloat16 on a device with native bf16
 // matrix products (CPU: AVX512-BF16/AMX; GPU: compute capability 8.0+), else kFloat32.
 // UsageError for anything else.

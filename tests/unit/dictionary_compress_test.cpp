@@ -73,6 +73,18 @@ void write_sdf_samples(const std::string& path, const std::string& name, const S
   w.commit();
 }
 
+// SDF samples of a sphere, a box and a torus as instances 0-2 of `f` (`n` uniform and `n` near
+// points each) in dir/s0.h5 .. s2.h5; their paths, in that order.
+std::vector<std::string> write_three_shapes(const test::TempDir& dir, const test::SmallField& f, int n) {
+  const Sdf fs[3] = {sphere, box, torus};
+  std::vector<std::string> samples;
+  for (int i = 0; i < 3; ++i) {
+    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
+    write_sdf_samples(samples.back(), f.names[i], fs[i], n, n, i);
+  }
+  return samples;
+}
+
 // Motion samples of a sequence: frame-0 points and `frames` frames rotated about z.
 void write_motion_samples(const std::string& path, const std::string& name, int64_t frames, int64_t n,
                           uint64_t seed) {
@@ -266,12 +278,7 @@ TEST(SvdCompress, SvdVariantTruncatesWithoutFineTuning) {
   test::TempDir dir;
   const auto f = test::make_small_field("shape", 3, 1, 21);
   write_small_field(f, dir.file("field.h5"));
-  std::vector<std::string> samples;
-  const Sdf fs[3] = {sphere, box, torus};
-  for (int i = 0; i < 3; ++i) {
-    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
-    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
-  }
+  const std::vector<std::string> samples = write_three_shapes(dir, f, 200);
   CompressJob job = job_for("shape", dir.file("field.h5"), samples, dir.file("svd.h5"));
   job.settings.k = 4;
   job.variant = "svd";
@@ -317,12 +324,7 @@ TEST(SvdCompress, OrthogonalityPenaltyKeepsTheResidualOutOfTheKeptSubspace) {
   test::TempDir dir;
   const auto f = test::make_small_field("shape", 3, 1, 41);
   write_small_field(f, dir.file("field.h5"));
-  std::vector<std::string> samples;
-  const Sdf fs[3] = {sphere, box, torus};
-  for (int i = 0; i < 3; ++i) {
-    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
-    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
-  }
+  const std::vector<std::string> samples = write_three_shapes(dir, f, 200);
   double overlap[2] = {0, 0};
   for (int pass = 0; pass < 2; ++pass) {
     const std::string out = dir.file("d" + std::to_string(pass) + ".h5");
@@ -349,12 +351,7 @@ TEST(SvdCompress, Bfloat16FineTuningFollowsTheFloat32LossCurve) {
   test::TempDir dir;
   const auto f = test::make_small_field("shape", 3, 1, 43);
   write_small_field(f, dir.file("field.h5"));
-  std::vector<std::string> samples;
-  const Sdf fs[3] = {sphere, box, torus};
-  for (int i = 0; i < 3; ++i) {
-    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
-    write_sdf_samples(samples.back(), f.names[i], fs[i], 300, 300, i);
-  }
+  const std::vector<std::string> samples = write_three_shapes(dir, f, 300);
   std::vector<float> curve[2];
   double after[2] = {0, 0};
   for (int pass = 0; pass < 2; ++pass) {
@@ -390,12 +387,7 @@ TEST(SvdCompress, NewInstancesAgainstATrainedDictionaryKeepItsSharedPartsFrozen)
   test::TempDir dir;
   const auto f = test::make_small_field("shape", 3, 1, 51);
   write_small_field(f, dir.file("field.h5"));
-  std::vector<std::string> samples;
-  const Sdf fs[3] = {sphere, box, torus};
-  for (int i = 0; i < 3; ++i) {
-    samples.push_back(dir.file("s" + std::to_string(i) + ".h5"));
-    write_sdf_samples(samples.back(), f.names[i], fs[i], 200, 200, i);
-  }
+  const std::vector<std::string> samples = write_three_shapes(dir, f, 200);
   CompressJob job = job_for("shape", dir.file("field.h5"), samples, dir.file("base.h5"));
   job.settings.k = 4;
   job.settings.r = 4;

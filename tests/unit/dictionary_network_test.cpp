@@ -23,6 +23,13 @@ torch::Tensor field_forward(dnf::nn::Field& f, const torch::Tensor& codes, const
   return f.config.output == "offset" ? x + y : y;
 }
 
+// A small field (make_small_field) through its file, as the programs read it.
+dnf::nn::Field read_small_field(const std::string& kind, int64_t instances, int64_t frames, uint64_t seed) {
+  dnf::test::TempDir dir;
+  write_small_field(dnf::test::make_small_field(kind, instances, frames, seed), dir.file("field.h5"));
+  return dnf::nn::read_field(dir.file("field.h5"));
+}
+
 torch::Tensor random_points(int64_t b, int64_t p, uint64_t seed) {
   torch::manual_seed(seed);
   return torch::rand({b, p, 3}) * 2 - 1;
@@ -93,10 +100,7 @@ TEST_P(DictionaryNetworkTest, FullRankRoundTripReproducesTheField) {
 TEST_P(DictionaryNetworkTest, FactorisedAndComposedPathsAgree) {
   torch::set_num_threads(1);
   const std::string kind = GetParam();
-  dnf::test::TempDir dir;
-  const auto f = dnf::test::make_small_field(kind, 2, 2, 11);
-  write_small_field(f, dir.file("field.h5"));
-  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  dnf::nn::Field w = read_small_field(kind, 2, 2, 11);
   // Truncated, with a residual of real size and perturbed per-instance coefficients.
   DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
   const int64_t B = 4, P = 64;
@@ -123,10 +127,7 @@ TEST_P(DictionaryNetworkTest, Bfloat16ProductsStayCloseToFloat32OnBothPaths) {
   // factors, the coefficients and their gradients stay float32 and close to the float32 pass.
   torch::set_num_threads(1);
   const std::string kind = GetParam();
-  dnf::test::TempDir dir;
-  const auto f = dnf::test::make_small_field(kind, 2, 2, 17);
-  write_small_field(f, dir.file("field.h5"));
-  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  dnf::nn::Field w = read_small_field(kind, 2, 2, 17);
   DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
   const int64_t B = 3, P = 200;
   torch::manual_seed(5);
@@ -173,10 +174,7 @@ TEST(DictionaryNetwork, PathChoiceFollowsPointsPerInstance) {
 }
 
 TEST(DictionaryNetwork, GradientsReachCoefficientsAndResidualOnBothPaths) {
-  dnf::test::TempDir dir;
-  const auto f = dnf::test::make_small_field("shape", 2, 1, 5);
-  write_small_field(f, dir.file("field.h5"));
-  dnf::nn::Field w = dnf::nn::read_field(dir.file("field.h5"));
+  dnf::nn::Field w = read_small_field("shape", 2, 1, 5);
   DictionaryNetwork net(w.net, 6, 3, 0.1);
   const torch::Tensor x = random_points(2, 16, 4);
   const torch::Tensor codes = torch::randn({2, 6});
