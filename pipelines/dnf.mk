@@ -136,6 +136,15 @@ fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 # --variant $(2)): the pipeline's own chain is R = OUT with variant dnf; `make ablation` adds
 # R = OUT/ablation/latent and OUT/ablation/svd, the baselines, on the same fields, samples and
 # split. Everything but the dictionaries' variant is the same.
+# `make pipeline` trains the two priors at once, each on half the cores (PRIOR_THREADS): a
+# transformer step is many small ops that one core dispatches as fast as two (train-motion, 15
+# demo epochs: 13.2 s on 1 thread, 13.0 s on 2), so the shape prior's training hides behind the
+# motion prior's. Flags that name --threads win; under LAUNCH the priors train one after the other.
+PRIOR_THREADS ?=
+prior_threads = $(if $(and $(PRIOR_THREADS),$(if $(findstring --threads,$(1)),,1)),--threads $(PRIOR_THREADS))
+PRIOR_JOBS = $(if $(strip $(LAUNCH)),1,2)
+HALF_THREADS = $(shell n=$$(( $(JOBS) / 2 )); [ $$n -ge 1 ] || n=1; echo $$n)
+
 define variant_chain
 $(1)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
 	@mkdir -p $$(@D)
@@ -147,11 +156,11 @@ $(1)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call s
 
 $(1)/priors/shape-prior.h5: $(1)/dict/shape-dict.h5 $(call stamp,shape_diffusion) | $(BIN)/train-shape
 	@mkdir -p $$(@D)
-	$$(TIMED) $(LAUNCH) $(BIN)/train-shape $$< -o $$@ $(T) $(TRAIN_SHAPE_FLAGS)
+	$$(TIMED) $(LAUNCH) $(BIN)/train-shape $$< -o $$@ $(T) $(call prior_threads,$(TRAIN_SHAPE_FLAGS)) $(TRAIN_SHAPE_FLAGS)
 
 $(1)/priors/motion-prior.h5: $(1)/dict/motion-dict.h5 $(1)/dict/shape-dict.h5 $(call stamp,motion_diffusion) | $(BIN)/train-motion
 	@mkdir -p $$(@D)
-	$$(TIMED) $(LAUNCH) $(BIN)/train-motion $$< --shape $(1)/dict/shape-dict.h5 -o $$@ $(T) $(TRAIN_MOTION_FLAGS)
+	$$(TIMED) $(LAUNCH) $(BIN)/train-motion $$< --shape $(1)/dict/shape-dict.h5 -o $$@ $(T) $(call prior_threads,$(TRAIN_MOTION_FLAGS)) $(TRAIN_MOTION_FLAGS)
 
 $(1)/generated.h5: $(1)/priors/shape-prior.h5 $(1)/priors/motion-prior.h5 $(call stamp,sample) | $(BIN)/sample
 	$$(TIMED) $(BIN)/sample --shape-prior $(1)/priors/shape-prior.h5 --motion-prior $(1)/priors/motion-prior.h5 \
@@ -251,6 +260,8 @@ report: $(OUT)/report/index.html
 outputs: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/report/index.html
 
 pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
+	@$(MAKE) --no-print-directory dicts
+	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(if $(strip $(LAUNCH)),,PRIOR_THREADS=$(HALF_THREADS))
 	@$(MAKE) --no-print-directory outputs
 	@echo
 	@echo "pipeline: done ($(OUT))"

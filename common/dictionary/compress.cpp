@@ -27,6 +27,24 @@ using nlohmann::json;
 // The samples files and batch drawing are the fields' own (fit-shape, fit-motion).
 using nn::detail::draw_indices;
 
+// A measurement pass evaluates about this many samples at most: each instance's share (at least
+// kMeasuredMinimum) evenly spaced through the samples' order, which keeps the file's proportions
+// of uniform and near-surface samples. The demo's shapes (19 x 32,000) are measured whole; its
+// motion frames (304 x 20,000, three passes: 43 s of the stage) 4,096 each, which moved the
+// mean errors by less than 0.2%.
+namespace {
+constexpr int64_t kMeasuredTotal = int64_t(1) << 20;
+constexpr int64_t kMeasuredMinimum = 4096;
+}  // namespace
+
+std::vector<int64_t> measured_rows(int64_t N, size_t instances) {
+  const int64_t share = std::max(kMeasuredMinimum, kMeasuredTotal / std::max<int64_t>(1, int64_t(instances)));
+  const int64_t n = std::min(N, share);
+  std::vector<int64_t> rows(size_t(std::max<int64_t>(0, n)));
+  for (int64_t j = 0; j < n; ++j) rows[size_t(j)] = N <= share ? j : j * N / share;
+  return rows;
+}
+
 namespace {
 
 using nn::to_tensor;
@@ -106,9 +124,9 @@ torch::Tensor field_eval(nn::FieldMLP& net, const torch::Tensor& codes, const to
   return c.output == "offset" ? x + y : y;
 }
 
-// Per-instance error over all of its samples. Shape: main = mean |clamp(f) - clamp(sdf)| (the
-// quantity both the field and the dictionary are trained on), raw = mean |f - sdf|, near = mean
-// |f - sdf| on the near-surface samples. Motion: main = raw = mean |pred - x_t| per coordinate.
+// Per-instance error over its measured samples (measured_rows). Shape: main = mean |clamp(f) -
+// clamp(sdf)| (the quantity both the field and the dictionary are trained on), raw = mean |f -
+// sdf|, near = mean |f - sdf| on the near-surface samples. Motion: main = raw = mean |pred - x_t| per coordinate.
 // `model(i, x)` evaluates instance i at x (1, n, 3).
 struct Errors {
   std::vector<double> main, raw, near;
@@ -121,26 +139,29 @@ Errors measure(const std::vector<Instance>& inst, bool shape, double clamp, torc
   const int64_t chunk = 32768;
   for (size_t i = 0; i < inst.size(); ++i) {
     const auto& in = inst[i];
-    const int64_t N = in.x.size(0);
+    const torch::Tensor rows = torch::tensor(measured_rows(in.x.size(0), inst.size()), torch::kLong);
+    const torch::Tensor xs = in.x.index_select(0, rows), targets = in.target.index_select(0, rows);
+    const torch::Tensor nears = shape ? in.near.index_select(0, rows) : torch::Tensor();
+    const int64_t N = rows.size(0);
     double sum = 0, sum_raw = 0, sum_near = 0;
     int64_t n_near = 0;
     for (int64_t s = 0; s < N; s += chunk) {
       const int64_t m = std::min(chunk, N - s);
-      const torch::Tensor x = in.x.narrow(0, s, m).to(dev).unsqueeze(0);
+      const torch::Tensor x = xs.narrow(0, s, m).to(dev).unsqueeze(0);
       const torch::Tensor y = model(static_cast<int64_t>(i), x)[0].cpu();
-      const torch::Tensor target = in.target.narrow(0, s, m);
+      const torch::Tensor target = targets.narrow(0, s, m);
       const torch::Tensor err = (y - target).abs();
       sum_raw += err.sum().item<double>();
       sum += shape ? (y.clamp(-clamp, clamp) - target.clamp(-clamp, clamp)).abs().sum().item<double>()
                    : err.sum().item<double>();
       if (shape) {
-        const torch::Tensor nm = in.near.narrow(0, s, m);
+        const torch::Tensor nm = nears.narrow(0, s, m);
         sum_near += err.squeeze(1).masked_select(nm).sum().item<double>();
         n_near += nm.sum().item<int64_t>();
       }
     }
-    e.main.push_back(sum / double(N * in.target.size(1)));
-    e.raw.push_back(sum_raw / double(N * in.target.size(1)));
+    e.main.push_back(sum / double(N * targets.size(1)));
+    e.raw.push_back(sum_raw / double(N * targets.size(1)));
     e.near.push_back(n_near > 0 ? sum_near / double(n_near) : 0.0);
   }
   return e;
@@ -313,6 +334,7 @@ CompressReport svd_compress(const CompressJob& job) {
                              (path == EvalPath::kComposed ? 12.0 * composed_values * double(B) : 0.0);
   // The steps in the preset's precision; the errors before and after are measured in float32.
   net->set_compute_type(nn::compute_type_for(s.precision, dev));
+  nn::use_threads_for(net->compute_type(), dev);
   cli::Progress progress("svd-compress", s.epochs);
   const double t0 = cli::now_seconds();
   int64_t steps = 0, evals = 0;
@@ -366,6 +388,7 @@ CompressReport svd_compress(const CompressJob& job) {
   const double seconds = cli::now_seconds() - t0;
   progress.finish();
   net->set_compute_type(torch::kFloat32);
+  nn::use_threads_for(torch::kFloat32, dev);
   coeffs = coeffs.detach();
   // Without fine-tuning (0 epochs: the svd and latent variants) nothing changed since "before".
   const Errors e_after = s.epochs == 0 ? e_before : measure(data.instances, shape, s.clamp, dev, dict_model);

@@ -58,6 +58,7 @@ SampleReport sample(const SampleJob& job) {
     sp.net->to(device);
     sp.net->eval();
     sp.net->set_compute_type(nn::compute_type_for(job.precision, device));
+    nn::use_threads_for(sp.net->compute, device);
     const Standardizer st = sp.stats.to(device);
     const int64_t D = layout_size(shape_layout);
     std::vector<torch::Tensor> parts;
@@ -90,6 +91,7 @@ SampleReport sample(const SampleJob& job) {
   mp.net->to(device);
   mp.net->eval();
   mp.net->set_compute_type(nn::compute_type_for(job.precision, device));
+  nn::use_threads_for(mp.net->compute, device);
   ContextMode mode = mp.config.clean_context ? ContextMode::clean : ContextMode::renoise;
   if (job.context_mode == "renoise") mode = ContextMode::renoise;
   else if (job.context_mode == "clean") {

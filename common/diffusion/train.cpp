@@ -198,6 +198,7 @@ TrainReport train_shape_prior(const TrainJob& job) {
   if (s.init == "normal") reference_init(*prior.net);
   prior.net->to(device);
   prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
+  nn::use_threads_for(prior.net->compute, device);
   const Schedule sch = prior.diffusion.schedule();
   const torch::Tensor x_all = prior.stats.apply(data.features).to(device);  // (I, D)
 
@@ -262,6 +263,7 @@ TrainReport train_motion_prior(const TrainJob& job) {
   if (s.init == "normal") reference_init(*prior.net);
   prior.net->to(device);
   prior.net->set_compute_type(nn::compute_type_for(s.precision, device));
+  nn::use_threads_for(prior.net->compute, device);
   const Schedule sch = prior.diffusion.schedule();
   const torch::Tensor x_all = prior.stats.apply(motion.features).to(device);  // (I, F, D)
   const torch::Tensor c_all = prior.condition_stats.apply(cond).to(device);    // (I, Dc)

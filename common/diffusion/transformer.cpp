@@ -76,15 +76,10 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, const torch::Tensor
   auto qh = q(x).view({b, n, heads, dh}).transpose(1, 2);    // (B, H, N, dh)
   auto kh = k(ctx).view({b, m, heads, dh}).transpose(1, 2);  // (B, H, M, dh)
   auto vh = v(ctx).view({b, m, heads, dh}).transpose(1, 2);
-  torch::Tensor y;
-  {
-    // The attention products in float32 (few FLOPs; libtorch's CPU bf16 batched products are slow).
-    AutocastScope off(torch::kFloat32, x.device(), /*off=*/true);
-    const auto f = [](const torch::Tensor& t) { return t.to(torch::kFloat); };
-    auto att = torch::softmax(torch::matmul(f(qh), f(kh).transpose(-2, -1)) / std::sqrt(double(dh)), -1);
-    y = torch::matmul(att, f(vh)).transpose(1, 2).reshape({b, n, w});
-  }
-  return out(y);
+  // The products in the scope's precision (under autocast: bf16, accumulated in float32); the
+  // softmax in float32.
+  auto att = torch::softmax(torch::matmul(qh, kh.transpose(-2, -1)).to(torch::kFloat) / std::sqrt(double(dh)), -1);
+  return out(torch::matmul(att, vh).transpose(1, 2).reshape({b, n, w}));
 }
 
 MlpImpl::MlpImpl(int64_t width) {

@@ -32,13 +32,24 @@ torch::Device select_device(const std::string& spec) {
   throw UsageError("--device " + spec + ": not a device name", "use auto, cpu, cuda or cuda:N");
 }
 
+namespace {
+int g_threads = 1;        // the cores configure_threads gave this process
+
+void arrange(bool bf16) {
+  torch::set_num_threads(bf16 ? g_threads : 1);
+  if (openblas_set_num_threads) openblas_set_num_threads(bf16 ? 1 : g_threads);
+}
+}  // namespace
+
 void configure_threads(int threads) {
-  torch::set_num_threads(1);
   // "All cores" is shared among the ranks on this node.
   const int local = std::max(1, rank_info_from_environment().local_world);
-  int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()) / local;
-  if (n < 1) n = 1;
-  if (openblas_set_num_threads) openblas_set_num_threads(n);
+  g_threads = std::max(1, threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()) / local);
+  arrange(false);
+}
+
+void use_threads_for(torch::ScalarType compute, torch::Device device) {
+  arrange(device.is_cpu() && compute == torch::kBFloat16);
 }
 
 double device_total_memory(torch::Device device) {

@@ -14,11 +14,18 @@ namespace dnf::nn {
 // Throws UsageError for anything else or for CUDA when this libtorch has no usable GPU.
 torch::Device select_device(const std::string& spec);
 
-// Threads for libtorch work. Intra-op torch parallelism is set to 1 (our batches are large
-// matrix products; splitting elementwise ops costs more than it gains on 2 cores and keeps
-// results independent of torch's scheduling); the BLAS (OpenBLAS) gets `threads` workers,
-// 0 = all cores (std::thread::hardware_concurrency). Deterministic for a fixed thread count.
+// Threads for libtorch work: `threads` cores, 0 = all (std::thread::hardware_concurrency, shared
+// among the ranks of a node). They go to the library that does the products of the precision in
+// use (use_threads_for): float32 products run in the BLAS (OpenBLAS), which gets the cores while
+// libtorch's own ops stay on one thread (splitting elementwise ops costs more than it gains on 2
+// cores); bfloat16 products run in oneDNN on libtorch's threads, which then get the cores while
+// the BLAS keeps one. Never both: each pool spins waiting for work and they would take the
+// cores from each other (train-motion at 2 + 2 threads took twice as long). configure_threads
+// starts in the float32 arrangement. Deterministic for a fixed thread count and precision.
 void configure_threads(int threads);
+// Arranges the configured threads for products of `compute` on `device` (CPU only; a CUDA
+// device's host side keeps the float32 arrangement).
+void use_threads_for(torch::ScalarType compute, torch::Device device);
 
 // What a device can hold and did hold: total memory and the peak allocated by this process in
 // bytes (CUDA: the caching allocator's figures; CPU: 0 total and the peak resident size).

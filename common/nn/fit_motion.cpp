@@ -95,6 +95,7 @@ FitReport fit_motion(const FitJob& job) {
   const int64_t Lm = f.config.code_dims[1];
   f.net->to(device);
   f.net->set_compute_type(compute_type_for(s.precision, device));
+  use_threads_for(f.net->compute_type(), device);
   if (f.net->compute_type() == torch::kBFloat16) cli::info("hidden layers compute in bfloat16 (precision " + s.precision + ")");
   f.codes = detail::random_normal({I, T, Lm}, 1.0 / Lm, job.seed, job.codes_only ? 4 : 3).to(device);
   const torch::Tensor zs_all = f.shape_codes.to(device);

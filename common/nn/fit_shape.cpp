@@ -69,6 +69,7 @@ FitReport fit_shape(const FitJob& job) {
   const int64_t L = f.config.code_dims[0];
   f.net->to(device);
   f.net->set_compute_type(compute_type_for(s.precision, device));
+  use_threads_for(f.net->compute_type(), device);
   if (f.net->compute_type() == torch::kBFloat16) cli::info("hidden layers compute in bfloat16 (precision " + s.precision + ")");
   f.codes = detail::random_normal({I, L}, 1.0 / L, job.seed, job.codes_only ? 2 : 1).to(device);
 

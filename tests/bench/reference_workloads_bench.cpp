@@ -98,6 +98,7 @@ void field_step(const std::string& kind, torch::ScalarType type) {
   torch::manual_seed(1);
   nn::FieldMLP net(c);
   net->set_compute_type(type);
+  nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
   torch::Tensor codes = torch::randn({B, T, c.code_dim()}).mul_(0.01).requires_grad_(true);
   std::vector<torch::Tensor> params = net->parameters();
   params.push_back(codes);
@@ -121,6 +122,7 @@ void dict_step(torch::ScalarType type) {
   torch::manual_seed(1);
   dictionary::DictionaryNetwork net(nn::FieldMLP(c), 384, 256, 1e-3);
   net->set_compute_type(type);
+  nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
   torch::Tensor coeffs = net->initial_coefficients().unsqueeze(0).repeat({B, 1}).requires_grad_(true);
   const torch::Tensor codes = torch::randn({B, c.code_dim()}).mul_(0.01);
   const torch::Tensor x = torch::rand({B, P, 3}) * 2 - 1;
@@ -168,6 +170,7 @@ void diffusion_step(torch::ScalarType type) {
     torch::manual_seed(1);
     diffusion::ShapeTransformer net(c);
     net->set_compute_type(type);
+    nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
     torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, formats::layout_size(c.layout)});
     auto step = [&] {
@@ -187,6 +190,7 @@ void diffusion_step(torch::ScalarType type) {
     torch::manual_seed(1);
     diffusion::MotionTransformer net(c);
     net->set_compute_type(type);
+    nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
     torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, c.window, formats::layout_size(c.layout)});
     const auto cond = torch::randn({B, c.condition_dim()});
@@ -239,25 +243,36 @@ void ddim() {
   sn->eval();
   mn->eval();
   const int64_t count = 4, Ds = formats::layout_size(sc.layout), Dm = formats::layout_size(mc.layout);
-  for (int64_t steps : {500, 50}) {
-    const auto st = sch.strided(steps);
-    auto run = [&] {
-      std::vector<torch::Generator> g1, g2;
-      for (int64_t i = 0; i < count; ++i) g1.push_back(diffusion::make_generator(i)), g2.push_back(diffusion::make_generator(100 + i));
-      diffusion::Denoiser snet = [&](const torch::Tensor& x, int64_t t) {
-        return sn->forward(x, torch::full({x.size(0)}, t, torch::kLong));
+  // fp32, and bf16 as `sample` runs under precision auto on a CPU with native bf16.
+  for (auto type : {torch::kFloat32, torch::kBFloat16}) {
+    for (int64_t steps : {500, 50}) {
+      sn->set_compute_type(type);
+      mn->set_compute_type(type);
+      nn::use_threads_for(type, torch::kCPU);
+      const auto st = sch.strided(steps);
+      auto run = [&] {
+        std::vector<torch::Generator> g1, g2;
+        for (int64_t i = 0; i < count; ++i) {
+          g1.push_back(diffusion::make_generator(i));
+          g2.push_back(diffusion::make_generator(100 + i));
+        }
+        diffusion::Denoiser snet = [&](const torch::Tensor& x, int64_t t) {
+          return sn->forward(x, torch::full({x.size(0)}, t, torch::kLong));
+        };
+        const auto shapes = diffusion::ddim_sample(sch, snet, diffusion::per_item_noise(g1, {Ds}), st);
+        const auto cond = shapes.narrow(1, 0, mc.condition_dim()).contiguous();
+        diffusion::Denoiser mnet = [&](const torch::Tensor& x, int64_t t) {
+          return mn->forward(x, torch::full({x.size(0)}, t, torch::kLong), cond);
+        };
+        diffusion::ddim_sample(sch, mnet, diffusion::per_item_noise(g2, {mc.window, Dm}), st);
       };
-      const auto shapes = diffusion::ddim_sample(sch, snet, diffusion::per_item_noise(g1, {Ds}), st);
-      const auto cond = shapes.narrow(1, 0, mc.condition_dim()).contiguous();
-      diffusion::Denoiser mnet = [&](const torch::Tensor& x, int64_t t) {
-        return mn->forward(x, torch::full({x.size(0)}, t, torch::kLong), cond);
-      };
-      diffusion::ddim_sample(sch, mnet, diffusion::per_item_noise(g2, {mc.window, Dm}), st);
-    };
-    emit("ddim_sample", std::to_string(steps) + " steps",
-         {{"samples", count}, {"steps", steps}, {"shape_model", "256/4/4"}, {"motion_windows", 1}},
-         timed(run, 0, 3, steps == 500 ? 60.0 : 10.0));
+      emit("ddim_sample", std::to_string(steps) + " steps" + (type == torch::kBFloat16 ? " bf16" : ""),
+           {{"samples", count}, {"steps", steps}, {"shape_model", "256/4/4"}, {"motion_windows", 1},
+            {"precision", type == torch::kBFloat16 ? "bf16" : "fp32"}},
+           timed(run, 0, 3, steps == 500 ? 60.0 : 10.0));
+    }
   }
+  nn::use_threads_for(torch::kFloat32, torch::kCPU);
 }
 
 void extract() {
@@ -320,6 +335,7 @@ int main(int argc, char** argv) {
     for (auto t : {torch::kFloat32, torch::kBFloat16}) dict_step(t);
   if (want("diffusion_train_step"))
     for (auto t : {torch::kFloat32, torch::kBFloat16}) diffusion_step(t);
+  nn::use_threads_for(torch::kFloat32, torch::kCPU);  // the rows below are float32
   if (want("paper_transformer_forward")) paper_forward();
   if (want("ddim_sample")) ddim();
   if (want("mesh_extract")) extract();

@@ -134,6 +134,26 @@ std::vector<float> random_points(int64_t n, uint64_t seed) {
 
 }  // namespace
 
+TEST(SvdCompress, MeasurementsTakeEvenlySpacedRowsOfLargeSets) {
+  // The demo's 19 shapes of 32,000 samples: every row.
+  auto all = measured_rows(32000, 19);
+  ASSERT_EQ(all.size(), 32000u);
+  EXPECT_EQ(all.front(), 0);
+  EXPECT_EQ(all.back(), 31999);
+  // Its 304 motion frames of 20,000 points: 4,096 rows each, in order, spread over the whole
+  // range (the samples' order puts the uniform samples before the near-surface ones).
+  auto some = measured_rows(20000, 304);
+  ASSERT_EQ(some.size(), 4096u);
+  EXPECT_EQ(some.front(), 0);
+  EXPECT_GE(some.back(), 20000 - 20000 / 4096 - 1);
+  EXPECT_LT(some.back(), 20000);
+  for (size_t j = 1; j < some.size(); ++j) EXPECT_GT(some[j], some[j - 1]);
+  // Fewer instances, a larger share: about 2^20 rows in all.
+  EXPECT_EQ(measured_rows(1000000, 2).size(), size_t(1) << 19);
+  EXPECT_EQ(measured_rows(10, 1000000).size(), 10u);
+  EXPECT_TRUE(measured_rows(0, 5).empty());
+}
+
 TEST(SvdCompress, FullRankZeroEpochsReproducesTheShapeField) {
   test::TempDir dir;
   const auto f = test::make_small_field("shape", 3, 1, 21);
@@ -367,12 +387,7 @@ TEST(SvdCompress, Bfloat16FineTuningFollowsTheFloat32LossCurve) {
   }
   ASSERT_EQ(curve[0].size(), 40u);
   ASSERT_EQ(curve[1].size(), 40u);
-  double worst = 0;
-  for (size_t e = 0; e + 5 <= curve[0].size(); e += 5) {
-    double a = 0, b = 0;
-    for (size_t i = e; i < e + 5; ++i) a += curve[0][i], b += curve[1][i];
-    worst = std::max(worst, std::abs(b - a) / a);
-  }
+  const double worst = test::worst_window_difference(curve[0], curve[1], 5);
   std::printf("loss fp32 %.5f -> %.5f, bf16 %.5f -> %.5f, worst 5-epoch difference %.2f%%; error after %.5f / %.5f\n",
               curve[0].front(), curve[0].back(), curve[1].front(), curve[1].back(), 100 * worst, after[0], after[1]);
   EXPECT_LT(curve[0].back(), 0.9 * curve[0].front());  // the fine-tuning does learn

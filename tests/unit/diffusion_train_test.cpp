@@ -277,28 +277,31 @@ TEST(DiffusionTrain, DecayAllDecaysTheLayerNormsToo) {
 }
 
 TEST(DiffusionTrain, Bf16TrainingFollowsTheFp32LossCurve) {
-  // precision bf16 (autocast) against fp32, same seed and data: the loss curves agree within a
-  // few percent and the final loss within 10%.
+  // precision bf16 (autocast: the linear layers and the attention products) against fp32, same
+  // seed and data, for both priors: the loss curves agree within a few percent.
   test::TempDir dir;
   write_features(dir.file("shape.h5"), dir.file("motion.h5"));
-  std::vector<float> curve[2];
-  for (int pass = 0; pass < 2; ++pass) {
-    TrainJob j = tiny_job(dir.file("shape.h5"), dir.file("p" + std::to_string(pass) + ".h5"), false);
-    j.settings.epochs = 150;
-    j.settings.precision = pass == 0 ? "fp32" : "bf16";
-    train_shape_prior(j);
-    curve[pass] = h5::Reader(j.output).read_f32("loss").data;
+  for (const bool motion : {false, true}) {
+    std::vector<float> curve[2];
+    for (int pass = 0; pass < 2; ++pass) {
+      TrainJob j = tiny_job(dir.file(motion ? "motion.h5" : "shape.h5"), dir.file("p" + std::to_string(pass) + ".h5"),
+                            motion);
+      j.settings.epochs = motion ? 100 : 150;
+      j.settings.precision = pass == 0 ? "fp32" : "bf16";
+      if (motion) {
+        j.shape_input = dir.file("shape.h5");
+        train_motion_prior(j);
+      } else {
+        train_shape_prior(j);
+      }
+      curve[pass] = h5::Reader(j.output).read_f32("loss").data;
+    }
+    ASSERT_EQ(curve[0].size(), curve[1].size());
+    const double worst = test::worst_window_difference(curve[0], curve[1], 10);  // windows of 10 epochs
+    std::printf("%s loss fp32 %.4f -> %.4f, bf16 %.4f -> %.4f, worst 10-epoch difference %.1f%%\n",
+                motion ? "motion" : "shape", curve[0].front(), curve[0].back(), curve[1].front(), curve[1].back(),
+                100 * worst);
+    EXPECT_LT(worst, 0.10) << (motion ? "motion" : "shape");
+    EXPECT_GT(worst, 0.0) << (motion ? "motion" : "shape");  // the bf16 path did run: its rounding changes the curve
   }
-  ASSERT_EQ(curve[0].size(), curve[1].size());
-  // Compared as means over windows of 10 epochs (single steps are noisy at batch 3).
-  double worst = 0;
-  for (size_t a = 0; a + 10 <= curve[0].size(); a += 10) {
-    double m0 = 0, m1 = 0;
-    for (size_t i = a; i < a + 10; ++i) m0 += curve[0][i], m1 += curve[1][i];
-    worst = std::max(worst, std::abs(m1 - m0) / m0);
-  }
-  std::printf("loss fp32 %.4f -> %.4f, bf16 %.4f -> %.4f, worst 10-epoch difference %.1f%%\n", curve[0].front(),
-              curve[0].back(), curve[1].front(), curve[1].back(), 100 * worst);
-  EXPECT_LT(worst, 0.10);
-  EXPECT_GT(worst, 0.0);  // the bf16 path did run: its rounding changes the curve
 }

@@ -6,10 +6,14 @@
 
 #include "common/io/error.hpp"
 #include "common/nn/checkpoint.hpp"
+#include "common/nn/device.hpp"
 #include "common/nn/encoding.hpp"
 #include "common/nn/field.hpp"
 #include "common/nn/tensor_io.hpp"
 #include "tests/unit/test_util.hpp"
+
+// OpenBLAS's own count (weak: another BLAS may be linked).
+extern "C" int openblas_get_num_threads() __attribute__((weak));
 
 using namespace dnf;
 using namespace dnf::nn;
@@ -314,4 +318,29 @@ TEST(FieldMLP, Bfloat16ComputeStaysCloseToFloat32) {
   EXPECT_EQ(compute_type_for("fp32", torch::kCPU), torch::kFloat32);
   EXPECT_EQ(compute_type_for("bf16", torch::kCPU), torch::kBFloat16);
   EXPECT_THROW(compute_type_for("fp16", torch::kCPU), UsageError);
+}
+
+TEST(Threads, TheCoresGoToTheLibraryOfThePrecisionInUse) {
+  // float32: OpenBLAS does the products and has the cores, libtorch's own ops one thread;
+  // bfloat16 on a CPU: oneDNN on libtorch's threads has them (and OpenBLAS one). A CUDA device's
+  // host side keeps the float32 arrangement.
+  const auto blas = [] { return openblas_get_num_threads ? openblas_get_num_threads() : -1; };
+  configure_threads(2);
+  EXPECT_EQ(torch::get_num_threads(), 1);
+  const int blas_cores = blas();  // 2, or what OpenBLAS allows on this machine
+  EXPECT_NE(blas_cores, 0);
+  use_threads_for(torch::kBFloat16, torch::kCPU);
+  EXPECT_EQ(torch::get_num_threads(), 2);
+  if (openblas_get_num_threads) {
+    EXPECT_EQ(blas(), 1);
+  }
+  use_threads_for(torch::kFloat32, torch::kCPU);
+  EXPECT_EQ(torch::get_num_threads(), 1);
+  EXPECT_EQ(blas(), blas_cores);
+  use_threads_for(torch::kBFloat16, torch::Device(torch::kCUDA));
+  EXPECT_EQ(torch::get_num_threads(), 1);
+  configure_threads(1);
+  use_threads_for(torch::kBFloat16, torch::kCPU);
+  EXPECT_EQ(torch::get_num_threads(), 1);
+  use_threads_for(torch::kFloat32, torch::kCPU);
 }

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -129,6 +130,16 @@ h5::Provenance provenance(const std::string& format, const std::string& producer
   p.format = format;
   p.producer = producer;
   return p;
+}
+
+double worst_window_difference(const std::vector<float>& a, const std::vector<float>& b, size_t window) {
+  double worst = 0;
+  for (size_t e = 0; e + window <= a.size() && e + window <= b.size(); e += window) {
+    double ma = 0, mb = 0;
+    for (size_t i = e; i < e + window; ++i) ma += a[i], mb += b[i];
+    worst = std::max(worst, std::abs(mb - ma) / ma);
+  }
+  return worst;
 }
 
 }  // namespace dnf::test

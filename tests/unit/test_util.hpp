@@ -1,6 +1,7 @@
 // Shared helpers for unit tests: temporary folders and analytic mesh fixtures.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "common/io/h5.hpp"
 #include "common/io/mesh.hpp"
@@ -28,5 +29,9 @@ bool file_exists(const std::string& path);
 
 // Provenance of a file a test writes: its format and the test as producer.
 h5::Provenance provenance(const std::string& format, const std::string& producer);
+
+// Two loss curves of one length compared as means over consecutive windows of `window` values
+// (single steps are noisy): the largest |mean(b) - mean(a)| / mean(a) over the windows.
+double worst_window_difference(const std::vector<float>& a, const std::vector<float>& b, size_t window);
 
 }  // namespace dnf::test
