@@ -126,7 +126,8 @@ torch::Tensor field_eval(nn::FieldMLP& net, const torch::Tensor& codes, const to
 
 // Per-instance error over its measured samples (measured_rows). Shape: main = mean |clamp(f) -
 // clamp(sdf)| (the quantity both the field and the dictionary are trained on), raw = mean |f -
-// sdf|, near = mean |f - sdf| on the near-surface samples. Motion: main = raw = mean |pred - x_t| per coordinate.
+// sdf|, near = mean |f - sdf| on the near-surface samples. Motion: main = raw = mean |pred -
+// x_t| per coordinate.
 // `model(i, x)` evaluates instance i at x (1, n, 3).
 struct Errors {
   std::vector<double> main, raw, near;

@@ -87,6 +87,7 @@ CompressReport svd_compress(const CompressJob& job);
 // instances: all of them while the instances hold about 2^20 samples or fewer, else the
 // instance's share (at least 4,096) evenly spaced through its samples' order.
 std::vector<int64_t> measured_rows(int64_t N, size_t instances);
+
 // The report as JSON (what --report writes).
 nlohmann::json report_json(const CompressReport& r);
 

@@ -33,7 +33,7 @@ torch::Device select_device(const std::string& spec) {
 }
 
 namespace {
-int g_threads = 1;        // the cores configure_threads gave this process
+int g_threads = 1;  // the cores configure_threads gave this process
 
 void arrange(bool bf16) {
   torch::set_num_threads(bf16 ? g_threads : 1);
