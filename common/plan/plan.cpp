@@ -59,6 +59,7 @@ double time_field(const formats::FieldConfig& c, torch::ScalarType compute, int6
   torch::manual_seed(1);
   nn::FieldMLP net(c);
   net->set_compute_type(compute);
+  nn::use_threads_for(compute, torch::kCPU);  // as fit-shape/fit-motion arrange their threads
   const int64_t points = std::max<int64_t>(256, 16384 / frames);
   torch::Tensor code = torch::randn({1, frames, c.code_dim()}) * 0.1;
   const torch::Tensor x = torch::rand({1, points, 3}) * 2 - 1;
@@ -77,26 +78,32 @@ double time_field(const formats::FieldConfig& c, torch::ScalarType compute, int6
     ++n;
   } while (cli::now_seconds() - t0 < budget_s);
   const double seconds = (cli::now_seconds() - t0) / double(n);
+  nn::use_threads_for(torch::kFloat32, torch::kCPU);
   return 6.0 * field_macs(c) * double(points * frames) / seconds;
 }
 
-// The transformer of a diffusion section at the preset's width, FLOP/s of forward + backward
-// of one example (the optimiser step is per parameter, small next to it).
+// The transformer of a diffusion section at the preset's width, precision and batch (at most
+// ~20 GFLOP per timed step, so the paper's models time one example), FLOP/s of forward +
+// backward (the optimiser step is per parameter, small next to it).
 template <class Net, class Config>
-double time_transformer(const Config& cfg, double flops_per_example, double budget_s, bool motion, int64_t cond_dim) {
+double time_transformer(const Config& cfg, torch::ScalarType compute, int64_t batch, double flops_per_example,
+                        double budget_s, int64_t cond_dim) {
+  batch = std::clamp<int64_t>(int64_t(2e10 / std::max(flops_per_example, 1.0)), 1, std::max<int64_t>(batch, 1));
   torch::manual_seed(1);
   Net net(cfg);
+  net->set_compute_type(compute);
+  nn::use_threads_for(compute, torch::kCPU);  // as train-shape/train-motion arrange their threads
   const int64_t D = formats::layout_size(cfg.layout);
   auto step = [&] {
     net->zero_grad();
     torch::Tensor out;
     if constexpr (std::is_same_v<Config, diffusion::MotionModelConfig>)
-      out = net->forward(torch::randn({1, cfg.window, D}), torch::zeros({1}, torch::kLong), torch::randn({1, cond_dim}));
+      out = net->forward(torch::randn({batch, cfg.window, D}), torch::zeros({batch}, torch::kLong),
+                         torch::randn({batch, cond_dim}));
     else
-      out = net->forward(torch::randn({1, D}), torch::zeros({1}, torch::kLong));
+      out = net->forward(torch::randn({batch, D}), torch::zeros({batch}, torch::kLong));
     out.pow(2).mean().backward();
   };
-  (void)motion;
   step();
   int64_t n = 0;
   const double t0 = cli::now_seconds();
@@ -104,7 +111,9 @@ double time_transformer(const Config& cfg, double flops_per_example, double budg
     step();
     ++n;
   } while (cli::now_seconds() - t0 < budget_s);
-  return flops_per_example / ((cli::now_seconds() - t0) / double(n));
+  const double seconds = (cli::now_seconds() - t0) / double(n);
+  nn::use_threads_for(torch::kFloat32, torch::kCPU);
+  return flops_per_example * double(batch) / seconds;
 }
 
 int64_t ceil_div(int64_t a, int64_t b) { return (a + b - 1) / std::max<int64_t>(b, 1); }
@@ -176,8 +185,11 @@ std::vector<StageCost> plan_costs(const PlanOptions& o) {
     const double dfixed = 16.0 * double(dict_params + coeffs) + 12.0 * macs * double(Bd);
     dc.micro_batches = ceil_div(Bd * Pd, nn::rows_for_budget(budget, dfixed, nn::detail::field_bytes_per_row(c, torch::kFloat32)));
     dc.step_bytes = dfixed + nn::detail::field_bytes_per_row(c, torch::kFloat32) * double(ceil_div(Bd * Pd, dc.micro_batches));
-    dc.machine_flops = rate * (compute == torch::kBFloat16 ? 0.5 : 1.0);  // the dictionary runs in float32
-    dc.precision = "fp32";
+    // The fine-tuning's products run like the field's in the dictionary's own precision.
+    const torch::ScalarType dcompute = nn::compute_type_for(d.at("precision"), cpu);
+    const double ratio = dcompute == compute ? 1.0 : (dcompute == torch::kBFloat16 ? 2.0 : 0.5);
+    dc.machine_flops = rate * ratio;
+    dc.precision = dcompute == torch::kBFloat16 ? "bf16" : "fp32";
     out.push_back(dc);
   }
 
@@ -190,7 +202,8 @@ std::vector<StageCost> plan_costs(const PlanOptions& o) {
     StageCost t;
     t.stage = motion ? "train-motion" : "train-shape";
     t.epochs = s.at("epochs");
-    t.precision = "fp32";
+    const torch::ScalarType tcompute = nn::compute_type_for(s.at("precision"), cpu);
+    t.precision = tcompute == torch::kBFloat16 ? "bf16" : "fp32";
     const int64_t B = s.at("batch");
     double flops = 0, per_example = 0;
     int64_t examples = I;
@@ -204,7 +217,7 @@ std::vector<StageCost> plan_costs(const PlanOptions& o) {
       flops = 6.0 * double(t.parameters) * double(sl.size() + 1);
       per_example = diffusion::bytes_per_example(cfg);
       cli::info("timing the shape prior at width " + std::to_string(cfg.width));
-      t.machine_flops = time_transformer<diffusion::ShapeTransformer>(cfg, flops, o.timing_seconds, false, 0);
+      t.machine_flops = time_transformer<diffusion::ShapeTransformer>(cfg, tcompute, B, flops, o.timing_seconds, 0);
     } else {
       diffusion::MotionModelConfig cfg;
       cfg.layout = ml;
@@ -219,7 +232,8 @@ std::vector<StageCost> plan_costs(const PlanOptions& o) {
       per_example = diffusion::bytes_per_example(cfg);
       examples = I * std::max<int64_t>(0, T - cfg.window + 1) * (s.at("reverse").get<bool>() ? 2 : 1);
       cli::info("timing the motion prior at width " + std::to_string(cfg.width));
-      t.machine_flops = time_transformer<diffusion::MotionTransformer>(cfg, flops, o.timing_seconds, true, cfg.condition_dim());
+      t.machine_flops = time_transformer<diffusion::MotionTransformer>(cfg, tcompute, B, flops, o.timing_seconds,
+                                                                     cfg.condition_dim());
     }
     t.steps_per_epoch = ceil_div(examples, B);
     t.flops_per_epoch = flops * double(t.steps_per_epoch * B);
