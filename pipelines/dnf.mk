@@ -132,10 +132,6 @@ $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(ca
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
-# From the fields to the metrics, for one dictionary variant in folder R = $(1) (svd-compress
-# --variant $(2)): the pipeline's own chain is R = OUT with variant dnf; `make ablation` adds
-# R = OUT/ablation/latent and OUT/ablation/svd, the baselines, on the same fields, samples and
-# split. Everything but the dictionaries' variant is the same.
 # `make pipeline` trains the two priors at once, each on half the cores (PRIOR_THREADS): a
 # transformer step is many small ops that one core dispatches as fast as two (train-motion, 15
 # demo epochs: 13.2 s on 1 thread, 13.0 s on 2), so the shape prior's training hides behind the
@@ -145,6 +141,10 @@ prior_threads = $(if $(and $(PRIOR_THREADS),$(if $(findstring --threads,$(1)),,1
 PRIOR_JOBS = $(if $(strip $(LAUNCH)),1,2)
 HALF_THREADS = $(shell n=$$(( $(JOBS) / 2 )); [ $$n -ge 1 ] || n=1; echo $$n)
 
+# From the fields to the metrics, for one dictionary variant in folder R = $(1) (svd-compress
+# --variant $(2)): the pipeline's own chain is R = OUT with variant dnf; `make ablation` adds
+# R = OUT/ablation/latent and OUT/ablation/svd, the baselines, on the same fields, samples and
+# split. Everything but the dictionaries' variant is the same.
 define variant_chain
 $(1)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,shape_dict) | $(BIN)/svd-compress
 	@mkdir -p $$(@D)
