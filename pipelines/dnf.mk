@@ -132,10 +132,12 @@ $(OUT)/fields/motion-field.h5: $(MOTION_TRAIN) $(OUT)/fields/shape-field.h5 $(ca
 
 fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 
-# `make pipeline` trains the two priors at once, each on half the cores (PRIOR_THREADS): a
-# transformer step is many small ops that one core dispatches as fast as two (train-motion, 15
-# demo epochs: 13.2 s on 1 thread, 13.0 s on 2), so the shape prior's training hides behind the
-# motion prior's. Flags that name --threads win; under LAUNCH the priors train one after the other.
+# `make pipeline` bakes and samples the sequences JOBS at a time (each is one process on one
+# core, about 0.3 s a sequence in the demo), then runs the fields and dictionaries one after the
+# other (each uses every core), then trains the two priors at once, each on half the cores
+# (PRIOR_THREADS): a transformer step is many small ops that one core dispatches nearly as fast
+# as two (train-motion, 15 demo epochs: 13.2 s on 1 thread, 13.0 s on 2), so the shape prior's
+# training hides behind the motion prior's. Flags that name --threads win; under LAUNCH the priors train one after the other.
 PRIOR_THREADS ?=
 prior_threads = $(if $(and $(PRIOR_THREADS),$(if $(findstring --threads,$(1)),,1)),--threads $(PRIOR_THREADS))
 PRIOR_JOBS = $(if $(strip $(LAUNCH)),1,2)
@@ -260,6 +262,7 @@ report: $(OUT)/report/index.html
 outputs: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/report/index.html
 
 pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
+	@$(MAKE) --no-print-directory -j $(JOBS) samples
 	@$(MAKE) --no-print-directory dicts
 	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(if $(strip $(LAUNCH)),,PRIOR_THREADS=$(HALF_THREADS))
 	@$(MAKE) --no-print-directory outputs

@@ -2,11 +2,13 @@
 #include "common/dictionary/evaluate.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common/dictionary/dictionary_file.hpp"
 #include "common/dictionary/network.hpp"
 #include "common/io/error.hpp"
 #include "common/nn/device.hpp"
+#include "common/nn/field.hpp"
 
 namespace dnf::dictionary {
 
@@ -16,7 +18,8 @@ struct Dictionary::Impl {
   DictionaryNetwork net{nullptr};
   EvalPath path = EvalPath::kAuto;
   int64_t chunk = 65536;
-  int64_t evaluated = 0;
+  int64_t evaluated = 0, recomputed = 0;
+  float exact_band = 0;
   // Composed weights of the last (codes, coefficients) seen.
   std::vector<float> cached_key;
   std::vector<torch::Tensor> cached_w;
@@ -115,8 +118,34 @@ std::vector<float> Dictionary::shape_sdf(const std::vector<float>& feature, cons
                      std::to_string(feature_dim()));
   if (n <= 0) return {};
   const std::vector<float> codes(feature.begin(), feature.begin() + code_dim());
-  const torch::Tensor y = impl_->run(codes, impl_->coefficients(feature), points, n);
-  return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + n);
+  const float* coeffs = impl_->coefficients(feature);
+  const torch::Tensor y = impl_->run(codes, coeffs, points, n);
+  std::vector<float> sdf(y.data_ptr<float>(), y.data_ptr<float>() + n);
+  DictionaryNetwork& net = impl_->net;
+  if (net->compute_type() == torch::kFloat32 || impl_->exact_band <= 0) return sdf;
+  // The values near the surface again in float32.
+  std::vector<int64_t> near;
+  std::vector<float> xyz;
+  for (int64_t i = 0; i < n; ++i)
+    if (std::abs(sdf[i]) < impl_->exact_band) {
+      near.push_back(i);
+      xyz.insert(xyz.end(), points + 3 * i, points + 3 * i + 3);
+    }
+  if (near.empty()) return sdf;
+  net->set_compute_type(torch::kFloat32);
+  torch::Tensor exact;
+  try {
+    exact = impl_->run(codes, coeffs, xyz.data(), int64_t(near.size()));
+  } catch (...) {
+    net->set_compute_type(torch::kBFloat16);
+    throw;
+  }
+  net->set_compute_type(torch::kBFloat16);
+  const float* e = exact.data_ptr<float>();
+  for (size_t j = 0; j < near.size(); ++j) sdf[near[j]] = e[j];
+  impl_->evaluated -= int64_t(near.size());  // counted once, as points of the grid
+  impl_->recomputed += int64_t(near.size());
+  return sdf;
 }
 
 std::vector<float> Dictionary::motion_positions(const std::vector<float>& shape, const std::vector<float>& motion_feature,
@@ -136,6 +165,15 @@ std::vector<float> Dictionary::motion_positions(const std::vector<float>& shape,
   const torch::Tensor y = impl_->run(codes, impl_->coefficients(motion_feature), points, n);
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + 3 * n);
 }
+
+std::string Dictionary::set_precision(const std::string& precision, float exact_band) {
+  const torch::ScalarType t = nn::compute_type_for(precision, impl_->device);
+  impl_->net->set_compute_type(t);
+  impl_->exact_band = exact_band;
+  nn::use_threads_for(t, impl_->device);
+  return t == torch::kBFloat16 ? "bf16" : "fp32";
+}
+int64_t Dictionary::points_recomputed() const { return impl_->recomputed; }
 
 void Dictionary::set_path(EvalPath p) { impl_->path = p; }
 void Dictionary::set_chunk(int64_t points) { impl_->chunk = std::max<int64_t>(1, points); }

@@ -54,6 +54,17 @@ class Dictionary {
   std::vector<float> motion_positions(const std::vector<float>& shape, const std::vector<float>& motion_feature,
                                       const float* points, int64_t n) const;
 
+  // Precision of the networks' hidden products: "fp32" (the default), "bf16" or "auto" (bf16
+  // where the device has native bf16, nn::compute_type_for); also arranges the process's threads
+  // for it (nn::use_threads_for). With bf16, shape values whose bf16 magnitude is below
+  // `exact_band` are computed again in float32: with the band above the largest value the caller
+  // decides anything from (extract: the level set's band, the sparse refinement bound) plus
+  // bf16's error, every value a mesh is made from is the float32 one, while the rest of the grid
+  // (most of it) costs half. Returns the precision in use, "fp32" or "bf16".
+  std::string set_precision(const std::string& precision, float exact_band = 0);
+  // Values computed again in float32 (bf16 with an exact band), over all calls.
+  int64_t points_recomputed() const;
+
   // Options. Points are evaluated in chunks (default 65536) so memory stays bounded; the
   // composed weights of the last feature are cached, so calling repeatedly with the same
   // feature and few points is cheap. Not safe to call from several threads at once.

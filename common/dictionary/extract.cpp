@@ -24,6 +24,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+// How far above the grid's decision bound values are computed again in float32 with bf16
+// products: 3x the largest bf16 error measured (see extract()).
+constexpr double kBf16Margin = 0.03;
 
 struct Sample {
   std::string name;
@@ -127,11 +130,12 @@ double max_vertex_difference(const Mesh& a, const Mesh& b) {
 void apply_extract_settings(ExtractJob& job, const json& c) {
   job.grid.resolution = c.at("resolution").get<int>();
   job.grid.min_component = c.at("min_component").get<double>();
+  job.precision = c.at("precision").get<std::string>();
 }
 
 json extract(const ExtractJob& job) {
   configure_evaluation_threads(job.threads);
-  const Dictionary sd(job.shape_dict, job.device);
+  Dictionary sd(job.shape_dict, job.device);
   if (sd.kind() != "shape") throw InputError("is a " + sd.kind() + " dictionary, --shape-dict needs a shape one", job.shape_dict);
   std::unique_ptr<Dictionary> md;
   if (!job.motion_dict.empty()) {
@@ -139,6 +143,15 @@ json extract(const ExtractJob& job) {
     if (md->kind() != "motion")
       throw InputError("is a " + md->kind() + " dictionary, --motion-dict needs a motion one", job.motion_dict);
   }
+  // bf16 shape products with every value the mesh is made from in float32: those below the
+  // grid's decision bound plus a margin above bf16's error on the shape network (at most 0.0096
+  // over the dense N = 96 grids of two demo runs' generated shapes; the tests check it).
+  // Sparse grids stay in float32: their decision bound plus the margin reaches the shape field's
+  // clamp (0.1), so every value they evaluate would be computed twice (N = 128, stride 2: 25.3 s
+  // in bf16 against 13.1 s in fp32 in the bench).
+  const bool dense = meshing::effective_stride(job.grid) == 1;
+  const std::string precision =
+      sd.set_precision(dense ? job.precision : "fp32", float(meshing::decision_bound(job.grid) + kBf16Margin));
   std::vector<Sample> samples = select(job.instances ? instance_samples(sd, md.get()) : generated_samples(job, sd, md.get()),
                                        job.only, job.limit);
 
@@ -271,7 +284,9 @@ json extract(const ExtractJob& job) {
                   {"config", job.prov.config},
                   {"samples", per},
                   {"evaluations", total_evals},
-                  {"dense_evaluations", total_dense}};
+                  {"dense_evaluations", total_dense},
+                  {"precision", precision},
+                  {"recomputed_fp32", sd.points_recomputed()}};
   const std::string text = summary.dump(2) + "\n";
   io::write_all(out_path("extract", ".json"), std::vector<char>(text.begin(), text.end()), true);
   io::write_all(out_path("manifest", ".tsv"), std::vector<char>(manifest.begin(), manifest.end()), true);

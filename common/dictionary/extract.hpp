@@ -36,6 +36,9 @@ struct ExtractJob {
   meshing::GlbOptions glb;
   bool force = false;
   int threads = 0;
+  // The shape network's products (Dictionary::set_precision): fp32 | bf16 | auto. The motion
+  // network stays float32: bf16's rounding differs from frame to frame and would show as jitter.
+  std::string precision = "fp32";
   std::string device = "auto";  // where the dictionary networks run (nn::select_device)
   h5::Provenance prov;  // for the .vdb level sets
 };

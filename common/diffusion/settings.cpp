@@ -24,8 +24,8 @@ cli::KeyTable diffusion_keys(bool motion) {
                     "Initial linear weights: normal = N(0, 0.02^2) with zero biases (the reference), default = "
                     "libtorch's Kaiming-uniform"),
       cli::text_key("precision", {"fp32", "bf16", "auto"},
-                    "Matrix products of the transformer: fp32, bf16 (autocast; LayerNorm, softmax, attention, heads, "
-                    "weights and AdamW state in fp32) or auto (bf16 where the CPU or GPU has native bf16)")};
+                    "Matrix products of the transformer: fp32, bf16 (autocast; LayerNorm, softmax, heads, weights "
+                    "and AdamW state in fp32) or auto (bf16 where the CPU or GPU has native bf16)")};
   if (motion) {
     k.push_back(cli::integer_key("window", 1, 1024, "Frames per training window W"));
     k.push_back(cli::text_key("condition", {"tokens", "latent"},

@@ -14,6 +14,7 @@
 #include "common/nn/checkpoint.hpp"
 #include "common/nn/device.hpp"
 #include "common/nn/field.hpp"
+#include "common/nn/flat_parameters.hpp"
 #include "common/nn/step.hpp"
 
 namespace dnf::diffusion {
@@ -104,21 +105,29 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
     const bool embedding = n == "position" || n == "frame" || n == "condition_position";
     (s.decay_all || (p.value().dim() == 2 && !embedding) ? decay : no_decay).push_back(p.value());
   }
+  // The optimiser updates the two groups as two flat buffers (nn::FlatParameters).
+  nn::FlatParameters flat({decay, no_decay});
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  groups.emplace_back(decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay)));
-  groups.emplace_back(no_decay, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(0.0)));
+  groups.emplace_back(std::vector<torch::Tensor>{flat.buffers()[0]},
+                      std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay)));
+  groups.emplace_back(std::vector<torch::Tensor>{flat.buffers()[1]},
+                      std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(0.0)));
   torch::optim::AdamW opt(std::move(groups), torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay));
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
   ckpt.add("net", net);
   ckpt.add("optimizer", opt);
   nn::StepRunner runner(job.scale, device, "examples");
-  nn::TrainingLoop loop(ckpt, job.checkpoint, fingerprint, job.seed);
+  // The optimiser's state has one entry per buffer: checkpoints of the per-parameter layout
+  // (earlier dnf4d builds) do not resume into it.
+  nlohmann::json fp = fingerprint;
+  fp["optimizer"] = "adamw-flat";
+  nn::TrainingLoop loop(ckpt, job.checkpoint, fp, job.seed);
   loop.set_writer(runner.is_root());
   loop.start();
+  flat.gather();  // a resumed net's parameters were replaced by the loaded ones
   nn::TrainingState& st = loop.state();
   const int64_t B = s.batch;
   const int64_t steps_per_epoch = (examples + B - 1) / B;
-  const std::vector<torch::Tensor> params = net.parameters();
   const double fixed_bytes = 16.0 * double(parameter_count(net));
   cli::Progress progress(cli::program_name(), s.epochs);
   const double t0 = cli::now_seconds();
@@ -144,7 +153,7 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
         if (batch.weight.defined()) err = err * batch.weight.narrow(0, lo, n);
         return err.sum() / batch.denominator;
       });
-      const auto step = runner.reduce(local, params);
+      const auto step = runner.reduce(local, flat.buffers());
       opt.step();
       if (job.on_step) job.on_step(st.step + 1);
       loop.end_step(step.loss, step.interrupted);

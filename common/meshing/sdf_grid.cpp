@@ -83,6 +83,12 @@ int effective_stride(const GridOptions& opt) {
   return 1;
 }
 
+double decision_bound(const GridOptions& opt) {
+  const double h = 2.0 / std::max(opt.resolution - 1, 1);
+  const int s = effective_stride(opt);
+  return std::max(3.0 * h, s > 1 ? refine_bound(h, s, opt.safety) : 0.0);
+}
+
 SdfGrid evaluate_sdf(const SdfFunction& field, const GridOptions& opt) {
   init_openvdb();
   const double t0 = cli::now_seconds();

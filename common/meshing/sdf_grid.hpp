@@ -62,5 +62,9 @@ SdfGrid evaluate_sdf(const SdfFunction& field, const GridOptions& opt);
 
 // The stride evaluate_sdf uses for these options (1 = dense).
 int effective_stride(const GridOptions& opt);
+// The largest |value| evaluate_sdf decides anything from for these options: the level set's
+// band (3 voxels) and, sparse, the refinement bound of the coarsest cells. Values of larger
+// magnitude only give their sign.
+double decision_bound(const GridOptions& opt);
 
 }  // namespace dnf::meshing

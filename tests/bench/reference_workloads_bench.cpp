@@ -7,7 +7,8 @@
 //   paper_transformer_forward  1280 wide, 32 blocks, 16 heads, batch 1, shape and motion (no grad)
 //   ddim_sample             4 samples of the small shape model + one motion window, 500 and 50 steps
 //   mesh_extract            the paper shape network's cost per point on a clamped sphere SDF, N = 64, 128
-//                           (dense and sparse) and 256 (sparse)
+//                           (dense and sparse) and 256 (sparse); and dense N = 128 in bf16 as extract
+//                           runs it (near-surface values again in fp32)
 // Each line: bench, variant, config, median_s, min_s, repeats and gflops where it applies.
 // Usage: reference_workloads_bench [NAME...] (default: all).
 #include <algorithm>
@@ -31,6 +32,7 @@
 #include "common/nn/device.hpp"
 #include "common/nn/encoding.hpp"
 #include "common/nn/field.hpp"
+#include "common/nn/flat_parameters.hpp"
 
 using namespace dnf;
 using nlohmann::json;
@@ -171,7 +173,8 @@ void diffusion_step(torch::ScalarType type) {
     diffusion::ShapeTransformer net(c);
     net->set_compute_type(type);
     nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
-    torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
+    nn::FlatParameters flat({net->parameters()});  // as the trainers: AdamW over one flat buffer
+    torch::optim::AdamW opt(flat.buffers(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, formats::layout_size(c.layout)});
     auto step = [&] {
       const auto t = torch::randint(0, sch.steps, {B}, torch::kLong);
@@ -191,7 +194,8 @@ void diffusion_step(torch::ScalarType type) {
     diffusion::MotionTransformer net(c);
     net->set_compute_type(type);
     nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
-    torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
+    nn::FlatParameters flat({net->parameters()});  // as the trainers: AdamW over one flat buffer
+    torch::optim::AdamW opt(flat.buffers(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, c.window, formats::layout_size(c.layout)});
     const auto cond = torch::randn({B, c.condition_dim()});
     auto step = [&] {
@@ -285,38 +289,53 @@ void extract() {
   const double macs = macs_per_point(c);
   // The network's cost per point on a clamped sphere SDF (the network's output enters with a
   // negligible weight), so the sparse path sees a real distance field.
+  // bf16 as extract runs it (Dictionary::set_precision): every point in bf16, then the points
+  // whose value is within `exact_band` again in float32.
+  float exact_band = 0;
   meshing::SdfFunction field = [&](const float* xyz, int64_t n, float* out) {
     const int64_t chunk = 65536;
     for (int64_t s = 0; s < n; s += chunk) {
       const int64_t m = std::min(chunk, n - s);
       const torch::Tensor x = torch::from_blob(const_cast<float*>(xyz + 3 * s), {1, m, 3}, torch::kFloat32);
-      const torch::Tensor y = net->forward(code, coeffs, x, dictionary::EvalPath::kComposed).reshape({m}).contiguous();
-      const float* yp = y.data_ptr<float>();
+      torch::Tensor y = net->forward(code, coeffs, x, dictionary::EvalPath::kComposed).reshape({m});
       for (int64_t i = 0; i < m; ++i) {
         const float* p = xyz + 3 * (s + i);
         const float d = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) - 0.6f;
-        out[s + i] = std::max(-0.1f, std::min(0.1f, d)) + 1e-7f * yp[i];
+        out[s + i] = std::max(-0.1f, std::min(0.1f, d));
       }
+      if (net->compute_type() == torch::kBFloat16) {
+        const torch::Tensor near = torch::from_blob(out + s, {m}).abs().lt(exact_band).nonzero().view({-1});
+        net->set_compute_type(torch::kFloat32);
+        y.index_copy_(0, near, net->forward(code, coeffs, x.index_select(1, near), dictionary::EvalPath::kComposed).view({-1}));
+        net->set_compute_type(torch::kBFloat16);
+      }
+      torch::from_blob(out + s, {m}).add_(y, 1e-7);
     }
   };
-  for (int res : {64, 128, 256})
-    for (bool sparse : {false, true}) {
-      if (res == 256 && !sparse) continue;  // ~6 minutes here; the N = 128 row gives the rate
-      meshing::GridOptions opt;
-      opt.resolution = res;
-      opt.sparse = sparse;
-      int64_t evals = 0;
-      json t = timed(
-          [&] {
-            const auto g = meshing::evaluate_sdf(field, opt);
-            evals = g.stats.evaluations;
-          },
-          0, 1, 0.0);
-      emit("mesh_extract", std::string(sparse ? "sparse" : "dense") + " N=" + std::to_string(res),
-           {{"resolution", res}, {"network", "paper shape 512 x 8"}, {"evaluations", evals},
-            {"dense_evaluations", int64_t(res) * res * res}},
-           t, 2.0 * macs * double(evals));
-    }
+  for (auto type : {torch::kFloat32, torch::kBFloat16})
+    for (int res : {64, 128, 256})
+      for (bool sparse : {false, true}) {
+        if (res == 256 && !sparse) continue;  // ~6 minutes here; the N = 128 row gives the rate
+        if (type == torch::kBFloat16 && (res != 128 || sparse)) continue;  // extract: bf16 on dense grids only
+        meshing::GridOptions opt;
+        opt.resolution = res;
+        opt.sparse = sparse;
+        net->set_compute_type(type);
+        nn::use_threads_for(type, torch::kCPU);
+        exact_band = float(meshing::decision_bound(opt) + 0.03);  // extract's margin
+        int64_t evals = 0;
+        json t = timed(
+            [&] {
+              const auto g = meshing::evaluate_sdf(field, opt);
+              evals = g.stats.evaluations;
+            },
+            0, 1, 0.0);
+        emit("mesh_extract",
+             std::string(sparse ? "sparse" : "dense") + " N=" + std::to_string(res) + (type == torch::kBFloat16 ? " bf16" : ""),
+             {{"resolution", res}, {"network", "paper shape 512 x 8"}, {"evaluations", evals},
+              {"dense_evaluations", int64_t(res) * res * res}},
+             t, 2.0 * macs * double(evals));
+      }
 }
 
 }  // namespace

@@ -96,6 +96,31 @@ assert s["frames"] == 4
 PY
 }
 
+@test "extract --precision bf16 gives the fp32 meshes: values near the surface are computed again in fp32" {
+  for p in fp32 bf16; do
+    run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --motion-dict "$FIX/motion.h5" --only big,small \
+      --resolution 48 --precision $p --no-glb --no-vdb -o $p --quiet
+    [ "$status" -eq 0 ] || { echo "$output"; return 1; }
+  done
+  python3 - fp32 bf16 <<'PY'
+import json, struct, sys
+def read(path):
+    b = open(path, "rb").read()
+    nf, nv, nt = struct.unpack_from("<3i", b, 0)
+    return struct.unpack_from("<%df" % (3 * nv), b, 12), struct.unpack_from("<%di" % (3 * nt), b, 12 + 12 * nv)
+a, b = sys.argv[1], sys.argv[2]
+ra, rb = json.load(open(a + "/extract.json")), json.load(open(b + "/extract.json"))
+assert ra["precision"] == "fp32" and ra["recomputed_fp32"] == 0, ra
+assert rb["precision"] == "bf16" and 0 < rb["recomputed_fp32"] < rb["evaluations"] / 2, rb
+assert ra["evaluations"] == rb["evaluations"]
+for n in ("big", "small"):
+    (va, fa), (vb, fb) = read(a + "/" + n + ".anime"), read(b + "/" + n + ".anime")
+    assert fa == fb, n  # the same triangles
+    d = max(abs(x - y) for x, y in zip(va, vb))
+    assert d < 1e-5, (n, d)  # float32 round-off of a different batch, not bf16's 1e-3
+PY
+}
+
 @test "extract --denormalize maps the meshes back with the recorded normalisation" {
   run extract "$FIX/generated.h5" --shape-dict "$FIX/shape.h5" --only big --resolution 32 --no-glb --no-vdb \
     --denormalize "$FIX/norm.h5" -o out --quiet
