@@ -105,12 +105,12 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
     const bool embedding = n == "position" || n == "frame" || n == "condition_position";
     (s.decay_all || (p.value().dim() == 2 && !embedding) ? decay : no_decay).push_back(p.value());
   }
-  // The optimiser updates the two groups as two flat buffers (nn::FlatParameters).
+  // The optimiser updates each group through a few flat buffers (nn::FlatParameters).
   nn::FlatParameters flat({decay, no_decay});
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  groups.emplace_back(std::vector<torch::Tensor>{flat.buffers()[0]},
+  groups.emplace_back(flat.buffers(0),
                       std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay)));
-  groups.emplace_back(std::vector<torch::Tensor>{flat.buffers()[1]},
+  groups.emplace_back(flat.buffers(1),
                       std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(s.lr).weight_decay(0.0)));
   torch::optim::AdamW opt(std::move(groups), torch::optim::AdamWOptions(s.lr).weight_decay(s.weight_decay));
   nn::Checkpoint ckpt(nn::checkpoint_path(job.checkpoint, job.output));
@@ -153,7 +153,7 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
         if (batch.weight.defined()) err = err * batch.weight.narrow(0, lo, n);
         return err.sum() / batch.denominator;
       });
-      const auto step = runner.reduce(local, flat.buffers());
+      const auto step = runner.reduce(local, flat.all_buffers());
       opt.step();
       if (job.on_step) job.on_step(st.step + 1);
       loop.end_step(step.loss, step.interrupted);

@@ -490,11 +490,9 @@ struct Reader::Impl {
     if (!checked) {
       // No dnf4d checksum: every object, attribute and dataset is read once in a child process,
       // so a damaged file can crash or exhaust only the child.
-      const std::vector<char>& bytes = image;
-      const std::string& where = path;
+      static io::TrialWorker trials(&Reader::walk_image);
       const std::string what =
-          io::run_isolated([&] { Reader::walk_image(bytes, where); }, io::trial_memory(bytes.size(), 1100),
-                           io::trial_seconds(bytes.size()));
+          trials.run(image, path, io::trial_memory(image.size(), 1100), io::trial_seconds(image.size()));
       if (!what.empty()) bad("damaged HDF5 file (reading it " + what + ")");
     }
     // The core driver on a copy of the image, without a backing file. (H5LTopen_file_image leaks

@@ -1,13 +1,18 @@
 // Isolated trial parses (see isolate.hpp).
 #include "common/io/isolate.hpp"
 
+#include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <limits>
 #include <thread>
 
 // Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
@@ -43,52 +48,176 @@ Statm statm() {
   const uint64_t page = uint64_t(sysconf(_SC_PAGESIZE));
   return {uint64_t(size) * page, uint64_t(resident) * page};
 }
-}  // namespace
 
-std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_bytes, int seconds) {
-  if (seconds < 1) seconds = 1;
-  std::fflush(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) return "";
-  if (pid == 0) {
-    if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2);
-    // A crash is the answer the parent waits for: no handler (a sanitizer's, a fuzzer's) reports
-    // it, and no core file is written.
-    for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT}) signal(sig, SIG_DFL);
-    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
-    const rlimit no_core{0, 0};
-    setrlimit(RLIMIT_CORE, &no_core);
-    const Statm at_start = statm();
-    if (!kSanitized) {  // a sanitizer's shadow memory is address space too
-      const rlim_t limit = rlim_t(at_start.size) + (rlim_t(4) << 30) + rlim_t(extra_memory_bytes);
-      const rlimit r{limit, limit};
-      setrlimit(RLIMIT_AS, &r);
-    }
-    // Resident memory is watched as well (address-space limits do not work under a sanitizer,
-    // and a bomb can stay below one while touching gigabytes).
-    std::thread([start = at_start.resident, extra_memory_bytes] {
-      for (;;) {
-        if (statm().resident > start + extra_memory_bytes) _exit(kOutOfMemoryExit);
-        usleep(2000);
-      }
-    }).detach();
-    alarm(static_cast<unsigned>(seconds));
-    try {
-      fn();
-    } catch (...) {
-    }
-    _exit(0);
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return "";
-  }
+// What a child's wait status says, for a child given `seconds` and `extra_memory_bytes`.
+std::string describe(int status, uint64_t extra_memory_bytes, int seconds) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
   if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) return "did not finish in " + std::to_string(seconds) + " s";
   if (WIFSIGNALED(status)) return "crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
   if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit)
     return "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB";
   return "failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+}
+
+// In a new child: stderr to /dev/null, and a crash or the child's own alarm is the answer the
+// parent waits for: no handler (a sanitizer's, a fuzzer's: libFuzzer handles SIGALRM) reports
+// it, and no core file is written.
+void become_trial_child() {
+  if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2);
+  for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGPIPE, SIGALRM}) signal(sig, SIG_DFL);
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
+  const rlimit no_core{0, 0};
+  setrlimit(RLIMIT_CORE, &no_core);
+}
+
+// Limits the child's address space to what it has plus 4 GiB plus `extra` (where no sanitizer
+// owns the address space: its shadow memory is address space too).
+void limit_address_space(uint64_t extra) {
+  if (kSanitized) return;
+  const rlim_t limit = rlim_t(statm().size) + (rlim_t(4) << 30) + rlim_t(extra);
+  rlimit r{};
+  getrlimit(RLIMIT_AS, &r);
+  r.rlim_cur = r.rlim_max == RLIM_INFINITY ? limit : std::min<rlim_t>(limit, r.rlim_max);
+  setrlimit(RLIMIT_AS, &r);
+}
+
+bool send_all(int fd, const void* data, size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t k = send(fd, p, n, MSG_NOSIGNAL);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k;
+    n -= size_t(k);
+  }
+  return true;
+}
+
+bool recv_all(int fd, void* data, size_t n) {
+  char* p = static_cast<char*>(data);
+  while (n > 0) {
+    const ssize_t k = recv(fd, p, n, 0);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) return false;
+    p += k;
+    n -= size_t(k);
+  }
+  return true;
+}
+
+struct Request {
+  uint64_t bytes, extra_memory, where_length;
+  int64_t seconds;
+};
+
+// The child's resident limit for the call in progress (the watchdog thread reads it).
+std::atomic<uint64_t> g_resident_limit{std::numeric_limits<uint64_t>::max()};
+constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
+}  // namespace
+
+TrialWorker::TrialWorker(Parse parse) : parse_(parse) {}
+
+TrialWorker::~TrialWorker() {
+  if (pid_ > 0) {
+    close(fd_);  // the child reads the end of its requests and leaves
+    reap();
+  }
+}
+
+bool TrialWorker::spawn() {
+  int sv[2];
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) < 0) return false;
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(sv[0]);
+    close(sv[1]);
+    return false;
+  }
+  if (pid == 0) {
+    close(sv[0]);
+    become_trial_child();
+    const int fd = sv[1];
+    const uint64_t start = statm().resident;
+    std::thread([] {
+      for (;;) {
+        if (statm().resident > g_resident_limit.load()) _exit(kOutOfMemoryExit);
+        usleep(2000);
+      }
+    }).detach();
+    for (;;) {
+      Request q{};
+      if (!recv_all(fd, &q, sizeof q)) _exit(0);  // the parent is done (or gone)
+      std::vector<char> bytes(q.bytes);
+      std::string where(q.where_length, '\0');
+      if (!recv_all(fd, bytes.data(), bytes.size()) || !recv_all(fd, where.data(), where.size())) _exit(0);
+      limit_address_space(q.extra_memory);
+      g_resident_limit = statm().resident + q.extra_memory;
+      alarm(static_cast<unsigned>(q.seconds));
+      try {
+        parse_(bytes, where);
+      } catch (...) {
+      }
+      alarm(0);
+      g_resident_limit = std::numeric_limits<uint64_t>::max();
+      std::vector<char>().swap(bytes);
+      const char answer = statm().resident > start + kRecycleBytes ? 'R' : 'K';  // R: fine, and leaving
+      if (!send_all(fd, &answer, 1) || answer == 'R') _exit(0);
+    }
+  }
+  close(sv[1]);
+  fd_ = sv[0];
+  pid_ = pid;
+  served_ = 0;
+  ++forks_;
+  return true;
+}
+
+int TrialWorker::reap() {
+  int status = 0;
+  if (fd_ >= 0) close(fd_);
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  fd_ = pid_ = -1;
+  return status;
+}
+
+std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes,
+                             int seconds) {
+  if (seconds < 1) seconds = 1;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (pid_ < 0 && !spawn()) return "";  // no process can be forked: the caller's own parse decides
+    const bool fresh = served_ == 0;
+    const Request q{bytes.size(), extra_memory_bytes, where.size(), seconds};
+    if (!send_all(fd_, &q, sizeof q) || !send_all(fd_, bytes.data(), bytes.size()) ||
+        !send_all(fd_, where.data(), where.size())) {
+      reap();  // it left (or died) before this call: a new one takes it
+      continue;
+    }
+    // The child's alarm ends a hang; the poll's limit is only a backstop.
+    pollfd p{fd_, POLLIN, 0};
+    int ready;
+    while ((ready = poll(&p, 1, (seconds + 5) * 1000)) < 0 && errno == EINTR) {
+    }
+    char answer = 0;
+    if (ready > 0 && recv_all(fd_, &answer, 1)) {
+      ++served_;
+      if (answer == 'R') reap();
+      return "";
+    }
+    if (ready == 0) kill(pid_, SIGKILL);
+    const int status = reap();
+    const std::string what = ready == 0 ? "did not finish in " + std::to_string(seconds) + " s"
+                                        : describe(status, extra_memory_bytes, seconds);
+    // A crash or an odd exit in a child that had served earlier calls may come from what it kept
+    // from them: a fresh child decides. Time and memory are the file's own (limits count from
+    // the call's start).
+    const bool file_own = WIFSIGNALED(status) ? WTERMSIG(status) == SIGALRM || ready == 0
+                                              : WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit;
+    if (fresh || file_own) return what.empty() ? "failed (the trial process ended without an answer)" : what;
+  }
+  return "";
 }
 
 }  // namespace dnf::io

@@ -5,20 +5,54 @@
 // can crash on a damaged one.
 #pragma once
 #include <cstdint>
-#include <functional>
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace dnf::io {
 
-// Runs `fn` in a forked child (stderr to /dev/null) that may grow its resident memory by at most
-// `extra_memory_bytes` and run `seconds`. Returns "" when it returned or threw (the caller's own
-// parse reports the error), else what went wrong: "crashed (signal 11)", "did not finish in N s",
-// "needed more than N MiB". Returns "" without running it where no process can be forked.
-std::string run_isolated(const std::function<void()>& fn, uint64_t extra_memory_bytes, int seconds);
+// Trial parses of one kind in a long-lived child process, with a memory limit (resident memory,
+// and address space where no sanitizer owns it) and a time limit per call. Forked at the first
+// call, the child serves every later one (the bytes go down a socket, the verdict comes back), so
+// a program or a fuzzer that trial-reads many files forks once instead of once per file (a fork
+// was most of a small file's trial parse: about 10 ms under a sanitizer). A crash, a hang or too
+// much memory ends the child and the next call forks another; a crash in a child that had
+// served earlier calls is tried again in a fresh one before it is blamed on the file, so what a
+// child kept from earlier files cannot fail a good one (time and memory limits count from the
+// call's start). A child whose memory grew by more than
+// 512 MiB over its calls leaves after its answer. One call at a time (calls from several
+// threads wait for each other).
+class TrialWorker {
+ public:
+  // `parse` reads `bytes` (named `where` in its errors) and returns or throws.
+  using Parse = void (*)(const std::vector<char>& bytes, const std::string& where);
+  explicit TrialWorker(Parse parse);
+  ~TrialWorker();
+  TrialWorker(const TrialWorker&) = delete;
+  TrialWorker& operator=(const TrialWorker&) = delete;
+
+  // Parses `bytes` in the child, which may grow its resident memory by at most
+  // `extra_memory_bytes` and run `seconds`. Returns "" when the parse returned or threw (the
+  // caller's own parse reports the error), else what went wrong: "crashed (signal 11)", "did not
+  // finish in N s", "needed more than N MiB". Returns "" without a trial where no process can be
+  // forked.
+  std::string run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes, int seconds);
+  // Children forked so far (for tests).
+  int children() const { return forks_; }
+
+ private:
+  bool spawn();
+  int reap();  // waits for the child; returns its wait status
+  Parse parse_;
+  int fd_ = -1, pid_ = -1, served_ = 0, forks_ = 0;
+  std::mutex mutex_;
+};
+
 // The time limit for a trial parse of `bytes` bytes: 5 s plus 1 s per 20 MB.
 inline int trial_seconds(uint64_t bytes) { return 5 + static_cast<int>(bytes / 20000000); }
-// The memory a trial parse may add: 256 MiB plus `ratio` times the file (how far the format's
-// compression can expand it).
-inline uint64_t trial_memory(uint64_t bytes, uint64_t ratio) { return (uint64_t(256) << 20) + bytes * ratio; }
+// The memory a trial parse may add: 64 MiB plus `ratio` times the file (how far the format's
+// compression can expand it). A small file's walk needs a few MiB; a bomb is stopped once it has
+// touched the limit, which takes about 0.5 s per 64 MiB under a sanitizer here.
+inline uint64_t trial_memory(uint64_t bytes, uint64_t ratio) { return (uint64_t(64) << 20) + bytes * ratio; }
 
 }  // namespace dnf::io

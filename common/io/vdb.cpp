@@ -133,6 +133,14 @@ LevelSet read_level_set(const std::string& path, const std::string& grid_name) {
   return parse_level_set(read_all(path), path == "-" ? "<stdin>" : path, grid_name);
 }
 
+namespace {
+// Trial parses of .vdb files without our checksum, one child for all of them.
+TrialWorker& vdb_trials() {
+  static TrialWorker trials([](const std::vector<char>& bytes, const std::string&) { parse_grids(bytes); });
+  return trials;
+}
+}  // namespace
+
 LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& where, const std::string& grid_name) {
   init_openvdb();
   const int64_t at = find_checksum(bytes, where);
@@ -142,8 +150,8 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
       throw InputError("OpenVDB file damaged (checksum mismatch)", where);
   } else if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey, std::strlen(kChecksumKey))) {
     throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
-  } else if (const std::string what = run_isolated([&] { parse_grids(bytes); }, trial_memory(bytes.size(), 64),
-                                                   trial_seconds(bytes.size()));
+  } else if (const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64),
+                                                      trial_seconds(bytes.size()));
              !what.empty()) {
     throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
   }

@@ -15,12 +15,18 @@ namespace dnf::nn {
 class FlatParameters {
  public:
   // Each group: parameters of one dtype and device (a group may be empty). Their values are
-  // copied into the buffers and the parameters pointed at them; gradients start at zero.
-  explicit FlatParameters(const std::vector<std::vector<torch::Tensor>>& groups);
+  // copied into the buffers and the parameters pointed at them; gradients start at zero. A
+  // group's parameters are packed in order into buffers of about `buffer_elements` (one larger
+  // parameter gets a buffer of its own): the optimiser's few passes over a buffer then stay in
+  // the cache, and its temporaries are reused memory (one 11M-parameter buffer was slower than
+  // one tensor per parameter).
+  explicit FlatParameters(const std::vector<std::vector<torch::Tensor>>& groups, int64_t buffer_elements = 1 << 18);
 
-  // One leaf tensor per group, whose grad() is the group's gradient buffer: what the optimiser
-  // (and the gradient sum over ranks) is given instead of the parameters.
-  const std::vector<torch::Tensor>& buffers() const { return buffers_; }
+  // Group g's buffers: leaf tensors whose grad() is the matching gradient buffer; what the
+  // optimiser (and the gradient sum over ranks) is given instead of the parameters.
+  const std::vector<torch::Tensor>& buffers(size_t g) const { return groups_.at(g); }
+  // Every group's buffers.
+  std::vector<torch::Tensor> all_buffers() const;
 
   // Points every parameter (and its gradient) back into the buffers, copying its value first
   // where it has its own storage. Needed after anything replaced a parameter's storage: loading
@@ -32,11 +38,10 @@ class FlatParameters {
 
  private:
   struct Slot {
-    torch::Tensor param;
-    size_t group;
+    torch::Tensor param, buffer;
     int64_t offset;
   };
-  std::vector<torch::Tensor> buffers_;
+  std::vector<std::vector<torch::Tensor>> groups_;
   std::vector<Slot> slots_;
 };
 

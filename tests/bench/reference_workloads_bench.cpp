@@ -174,7 +174,7 @@ void diffusion_step(torch::ScalarType type) {
     net->set_compute_type(type);
     nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
     nn::FlatParameters flat({net->parameters()});  // as the trainers: AdamW over one flat buffer
-    torch::optim::AdamW opt(flat.buffers(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
+    torch::optim::AdamW opt(flat.buffers(0), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, formats::layout_size(c.layout)});
     auto step = [&] {
       const auto t = torch::randint(0, sch.steps, {B}, torch::kLong);
@@ -195,7 +195,7 @@ void diffusion_step(torch::ScalarType type) {
     net->set_compute_type(type);
     nn::use_threads_for(type, torch::kCPU);  // as the programs arrange their threads
     nn::FlatParameters flat({net->parameters()});  // as the trainers: AdamW over one flat buffer
-    torch::optim::AdamW opt(flat.buffers(), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
+    torch::optim::AdamW opt(flat.buffers(0), torch::optim::AdamWOptions(1e-4).weight_decay(0.01));
     const auto x0 = torch::randn({B, c.window, formats::layout_size(c.layout)});
     const auto cond = torch::randn({B, c.condition_dim()});
     auto step = [&] {

@@ -54,8 +54,8 @@ for t in "${targets[@]}"; do
   fi
   before=$(ls "$build/crashes")
   rc=0
-  # LD_BIND_NOW and a small quarantine make the readers' trial-parse children cheaper to fork
-  # (they then resolve no symbols and copy fewer page tables): about 1.5x the executions.
+  # LD_BIND_NOW and a small quarantine make the readers' trial-parse child cheaper to fork
+  # (it then resolves no symbols and copies fewer page tables): about 1.5x the executions.
   LD_BIND_NOW=1 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0:quarantine_size_mb=16} \
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
     ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \

@@ -46,21 +46,25 @@ void train(Net& net, torch::optim::Optimizer& opt, int steps) {
   }
 }
 
-TEST(FlatParameters, AnOptimiserOverTheBuffersStepsLikeOneOverTheParameters) {
+// buffer_elements: one buffer per group (large) or several (small).
+void expect_same_steps(int64_t buffer_elements, size_t buffers_in_group0) {
   torch::manual_seed(1);
   Net plain;
   torch::manual_seed(1);
   Net flat_net;
   const auto before = flat_net.parameters()[0].clone();
-  FlatParameters flat(groups_of(flat_net));
+  FlatParameters flat(groups_of(flat_net), buffer_elements);
   EXPECT_TRUE(flat.gathered());
   EXPECT_TRUE(torch::equal(flat_net.parameters()[0], before));  // values kept
-  ASSERT_EQ(flat.buffers().size(), 2u);
-  EXPECT_EQ(flat.buffers()[0].numel(), 5 * 7 + 7 * 3);
-  EXPECT_EQ(flat.buffers()[1].numel(), 7 + 7 + 7 + 3);
+  ASSERT_EQ(flat.buffers(0).size(), buffers_in_group0);
+  int64_t total0 = 0, total1 = 0;
+  for (const auto& b : flat.buffers(0)) total0 += b.numel();
+  for (const auto& b : flat.buffers(1)) total1 += b.numel();
+  EXPECT_EQ(total0, 5 * 7 + 7 * 3);
+  EXPECT_EQ(total1, 7 + 7 + 7 + 3);
 
   auto opt_plain = adamw(groups_of(plain));
-  auto opt_flat = adamw({{flat.buffers()[0]}, {flat.buffers()[1]}});
+  auto opt_flat = adamw({flat.buffers(0), flat.buffers(1)});
   train(plain, opt_plain, 20);
   train(flat_net, opt_flat, 20);
   EXPECT_TRUE(flat.gathered());  // zero_grad and backward kept the gradient views
@@ -69,6 +73,12 @@ TEST(FlatParameters, AnOptimiserOverTheBuffersStepsLikeOneOverTheParameters) {
   for (size_t i = 0; i < p.size(); ++i) EXPECT_TRUE(torch::allclose(p[i], q[i], 1e-6, 1e-7)) << "parameter " << i;
   // The trained parameters differ from where they started (the test can fail).
   EXPECT_GT((q[0] - before).abs().max().item<float>(), 1e-3);
+}
+
+TEST(FlatParameters, AnOptimiserOverTheBuffersStepsLikeOneOverTheParameters) {
+  expect_same_steps(1 << 18, 1);
+  expect_same_steps(40, 2);  // 5 x 7 = 35 fits, 7 x 3 = 21 does not: a second buffer
+  expect_same_steps(1, 2);   // every parameter larger than a buffer: one buffer each
 }
 
 TEST(FlatParameters, AModuleLoadedFromAnArchiveIsGatheredBack) {
@@ -94,7 +104,7 @@ TEST(FlatParameters, AModuleLoadedFromAnArchiveIsGatheredBack) {
   const auto p = source.parameters(), q = net.parameters();
   for (size_t i = 0; i < p.size(); ++i) EXPECT_TRUE(torch::equal(p[i], q[i])) << "parameter " << i;
   // The buffers hold the loaded values: a step through the buffers moves the module.
-  auto opt = adamw({{flat.buffers()[0]}, {flat.buffers()[1]}});
+  auto opt = adamw({flat.buffers(0), flat.buffers(1)});
   train(net, opt, 1);
   EXPECT_FALSE(torch::equal(p[0], q[0]));
 }

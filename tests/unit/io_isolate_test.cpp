@@ -1,0 +1,77 @@
+// Trial parses in a long-lived child: one fork serves many files; a crash, a hang or a memory
+// bomb is reported and the next call gets a new child; a failure that comes from what a child
+// kept from earlier files is not blamed on the file.
+#include <csignal>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/io/isolate.hpp"
+
+namespace dnf::io {
+namespace {
+
+// The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'T'
+// throws, 'S' crashes on the third call in the same child (state), anything else returns.
+void parse(const std::vector<char>& bytes, const std::string&) {
+  static int calls = 0;
+  ++calls;
+  switch (bytes.empty() ? 0 : bytes[0]) {
+    case 'C':
+      std::raise(SIGSEGV);
+      break;
+    case 'H':
+      for (volatile bool forever = true; forever;) {
+      }
+      break;
+    case 'M': {
+      std::vector<char> big(size_t(512) << 20);
+      std::memset(big.data(), 1, big.size());
+      volatile char keep = big[12345];
+      (void)keep;
+      break;
+    }
+    case 'T':
+      throw std::runtime_error("bad file");
+    case 'S':
+      if (calls >= 3) std::raise(SIGSEGV);
+      break;
+  }
+}
+
+std::vector<char> file(char what) { return std::vector<char>{what, 'x', 'y'}; }
+constexpr uint64_t kMiB = uint64_t(1) << 20;
+
+TEST(TrialWorker, OneChildServesManyFiles) {
+  TrialWorker w(&parse);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(w.run(file(i % 2 ? 'T' : 'x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.children(), 1);
+}
+
+TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
+  TrialWorker w(&parse);
+  EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('H'), "f", 64 * kMiB, 1), "did not finish in 1 s");
+  EXPECT_EQ(w.run(file('M'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_GE(w.children(), 4);  // one per failure, one for the file after it
+}
+
+TEST(TrialWorker, AFailureFromAnEarlierFileIsNotBlamedOnTheFile) {
+  TrialWorker w(&parse);
+  // The third call in one child crashes whatever the file: tried again in a fresh child, where
+  // it is the first call, the file passes.
+  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.children(), 2);
+  // A file that crashes a fresh child too is reported.
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+}
+
+}  // namespace
+}  // namespace dnf::io
