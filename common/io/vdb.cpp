@@ -57,14 +57,21 @@ struct Cursor {
 };
 
 // Where the checksum digits are (offset), or -1 when the stream has none (a file from another
-// program, an older dnf4d or another OpenVDB header layout). InputError when it is no VDB stream.
+// program or an older dnf4d). InputError when it is no VDB stream, one older than OpenVDB 3, or
+// its file metadata runs past the end.
 int64_t find_checksum(const std::vector<char>& b, const std::string& where) {
   Cursor c{b};
   int64_t magic = 0;
   uint32_t version = 0;
   if (!c.take(&magic, 8) || magic != 0x56444220 || !c.take(&version, 4))
     throw InputError("not an OpenVDB file", where);
-  if (version < kFirstModernVersion) return -1;
+  // Older streams (OpenVDB 2, before 2014) are refused: their headers are not checked here, and
+  // OpenVDB reads them trusting sizes that a damaged file sets to tens of MB (the fuzzer's
+  // version-0 inputs).
+  if (version < kFirstModernVersion)
+    throw InputError("OpenVDB file format " + std::to_string(version) + " is older than OpenVDB 3's (" +
+                         std::to_string(kFirstModernVersion) + "): not supported; save it again with a current OpenVDB",
+                     where);
   // library major and minor, hasGridOffsets, the 36-character UUID
   if (!c.skip(4 + 4 + 1 + 36)) throw InputError("OpenVDB header truncated", where);
   uint32_t count = 0;

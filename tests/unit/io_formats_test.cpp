@@ -417,6 +417,11 @@ TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
   auto cut = fb;
   cut.resize(cut.size() * 2 / 3);
   expect_invalid([&] { io::parse_level_set(cut, "cut-foreign.vdb"); }, "cut-foreign.vdb");
+  // A stream older than OpenVDB 3 (file format below 222) is refused before OpenVDB reads it.
+  auto old = fb;
+  const uint32_t version = 0;
+  std::memcpy(old.data() + 8, &version, 4);
+  expect_invalid([&] { io::parse_level_set(old, "old.vdb"); }, "older than OpenVDB 3");
 }
 
 TEST(H5, TrailerChecksumCatchesDamageAndFilesWithoutOneAreTriedInAChild) {
