@@ -128,6 +128,7 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
   nn::TrainingState& st = loop.state();
   const int64_t B = s.batch;
   const int64_t steps_per_epoch = (examples + B - 1) / B;
+  const std::vector<torch::Tensor> buffers = flat.all_buffers();  // summed over the ranks each step
   const double fixed_bytes = 16.0 * double(parameter_count(net));
   cli::Progress progress(cli::program_name(), s.epochs);
   const double t0 = cli::now_seconds();
@@ -153,7 +154,7 @@ TrainReport run_training(const TrainJob& job, torch::nn::Module& net, int64_t ex
         if (batch.weight.defined()) err = err * batch.weight.narrow(0, lo, n);
         return err.sum() / batch.denominator;
       });
-      const auto step = runner.reduce(local, flat.all_buffers());
+      const auto step = runner.reduce(local, buffers);
       opt.step();
       if (job.on_step) job.on_step(st.step + 1);
       loop.end_step(step.loss, step.interrupted);

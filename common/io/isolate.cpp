@@ -118,10 +118,7 @@ constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
 TrialWorker::TrialWorker(Parse parse) : parse_(parse) {}
 
 TrialWorker::~TrialWorker() {
-  if (pid_ > 0) {
-    close(fd_);  // the child reads the end of its requests and leaves
-    reap();
-  }
+  if (pid_ > 0) reap();  // closing the socket ends the child's requests: it leaves
 }
 
 bool TrialWorker::spawn() {

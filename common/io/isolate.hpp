@@ -19,9 +19,8 @@ namespace dnf::io {
 // much memory ends the child and the next call forks another; a crash in a child that had
 // served earlier calls is tried again in a fresh one before it is blamed on the file, so what a
 // child kept from earlier files cannot fail a good one (time and memory limits count from the
-// call's start). A child whose memory grew by more than
-// 512 MiB over its calls leaves after its answer. One call at a time (calls from several
-// threads wait for each other).
+// call's start). A child whose memory grew by more than 512 MiB over its calls leaves after its
+// answer. One call at a time (calls from several threads wait for each other).
 class TrialWorker {
  public:
   // `parse` reads `bytes` (named `where` in its errors) and returns or throws.
