@@ -60,6 +60,8 @@ json compare_runs(const std::vector<RunRow>& runs) {
     if (m.contains("motion")) {
       row["amplitude_ratio"] = m["motion"].value("amplitude_ratio", 0.0);
       row["step_ratio"] = m["motion"].value("step_ratio", 0.0);
+      const json g = m["motion"].value("generated", json::object());
+      if (g.contains("one_component")) row["one_component"] = g["one_component"];
     }
     const std::string dict = (fs::path(run.dir) / "dict").string();
     const json qs = dictionary_quality(dict + "/shape-dict.h5", "shape");
@@ -116,26 +118,30 @@ std::string recon(const json& row, const std::string& kind) {
 }
 
 std::string ratio(const json& row, const char* key) { return row.contains(key) ? fmt(row[key].get<double>(), 2) : ""; }
+std::string percent(const json& row, const char* key) {
+  return row.contains(key) ? fmt(row[key].get<double>() * 100, 0) + "%" : "";
+}
 }  // namespace
 
 std::string comparison_markdown(const json& t) {
   std::string s = "| method |";
   for (const auto& k : t["metrics"]) s += " " + std::string(column(k).label) + " |";
-  s += " shape recon. | motion recon. | amplitude / ref | step / ref |\n|---|";
-  for (size_t i = 0; i < t["metrics"].size() + 4; ++i) s += "---|";
+  s += " shape recon. | motion recon. | amplitude / ref | step / ref | one component |\n|---|";
+  for (size_t i = 0; i < t["metrics"].size() + 5; ++i) s += "---|";
   s += "\n";
   for (const auto& r : t["rows"]) {
     s += "| " + r["name"].get<std::string>() + " |";
     for (const auto& k : t["metrics"]) s += " " + cell(r, k, true) + " |";
     s += " " + recon(r, "shape") + " | " + recon(r, "motion") + " | " + ratio(r, "amplitude_ratio") + " | " +
-         ratio(r, "step_ratio") + " |\n";
+         ratio(r, "step_ratio") + " | " + percent(r, "one_component") + " |\n";
   }
   const json& first = t["rows"][0];
   if (first.contains("counts"))
     s += "\n" + std::to_string(first["counts"].value("generated", 0)) + " generated vs " +
          std::to_string(first["counts"].value("reference", 0)) +
          " reference sequences; [lo, hi] = 95% bootstrap interval; reconstruction = the dictionary's mean error "
-         "on its training instances (shape: clamped SDF L1 / clamp; motion: position L1).\n";
+         "on its training instances (shape: clamped SDF L1 / clamp; motion: position L1); one component = the "
+         "generated meshes that are one connected component.\n";
   std::string apart;
   for (auto it = t["separated"].begin(); it != t["separated"].end(); ++it)
     for (const auto& p : it.value())
@@ -153,7 +159,7 @@ std::string comparison_csv(const json& t) {
     const std::string key = k;
     s += "," + key + "," + key + "_lo," + key + "_hi";
   }
-  s += ",shape_reconstruction,motion_reconstruction,amplitude_ratio,step_ratio\n";
+  s += ",shape_reconstruction,motion_reconstruction,amplitude_ratio,step_ratio,one_component\n";
   auto num = [](const json& v) { return fmt(v.get<double>(), 8); };
   for (const auto& r : t["rows"]) {
     s += r["name"].get<std::string>();
@@ -168,7 +174,8 @@ std::string comparison_csv(const json& t) {
                  : std::string();
     };
     s += "," + q("shape") + "," + q("motion") + "," + (r.contains("amplitude_ratio") ? num(r["amplitude_ratio"]) : "") +
-         "," + (r.contains("step_ratio") ? num(r["step_ratio"]) : "") + "\n";
+         "," + (r.contains("step_ratio") ? num(r["step_ratio"]) : "") + "," +
+         (r.contains("one_component") ? num(r["one_component"]) : "") + "\n";
   }
   return s;
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "common/cli/program.hpp"
+#include "common/geometry/topology.hpp"
 #include "common/io/error.hpp"
 #include "common/io/mesh_io.hpp"
 #include "common/io/random.hpp"
@@ -71,6 +72,7 @@ std::vector<SequenceEntry> list_sequences(const std::string& where, const std::s
 
 MotionStats motion_stats(const MeshSequence& s, int64_t frames) {
   MotionStats m;
+  geometry::face_components(s.faces, s.num_vertices, &m.components);
   const int64_t V = s.num_vertices, F = std::min<int64_t>(frames > 0 ? frames : s.num_frames, s.num_frames);
   if (V == 0 || F < 2) return m;
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -256,16 +258,19 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   // Motion: how far and how smoothly the sequences move (relative to their size).
   auto motion_summary = [](const PreparedSet& s) {
     double a = 0, st = 0;
+    int64_t one = 0;
     for (const auto& m : s.motion) {
       a += m.amplitude;
       st += m.step;
+      one += m.components == 1;
     }
     const double n = std::max<double>(1, double(s.motion.size()));
-    return json{{"amplitude", a / n}, {"step", st / n}};
+    return json{{"amplitude", a / n}, {"step", st / n}, {"one_component", double(one) / n}};
   };
   out["motion"] = {{"definition", "amplitude: largest vertex displacement from frame 0; step: mean vertex move "
                                   "between consecutive frames; both over the diagonal of frame 0's bounding box, "
-                                  "averaged over sequences"},
+                                  "averaged over sequences; one_component: the fraction of sequences whose mesh is "
+                                  "one connected component"},
                    {"generated", motion_summary(gen)},
                    {"reference", motion_summary(ref)}};
   {
@@ -298,6 +303,7 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
               {"scale", gen.scales[i]},
               {"amplitude", gen.motion[i].amplitude},
               {"step", gen.motion[i].step},
+              {"components", gen.motion[i].components},
               {"nearest_reference", ref.names[cd.nearest_reference[i]]},
               {"nearest_reference_cd", cd.nearest_reference_distance[i]}};
     if (train.size() > 0) {
@@ -318,7 +324,8 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   for (size_t j = 0; j < ref.size(); ++j) refs.push_back({{"name", ref.names[j]},
                     {"scale", ref.scales[j]},
                     {"amplitude", ref.motion[j].amplitude},
-                    {"step", ref.motion[j].step}});
+                    {"step", ref.motion[j].step},
+                    {"components", ref.motion[j].components}});
   out["references"] = refs;
   if (train.size() > 0)
     out["copy_report"] = {{"threshold_cd", threshold},

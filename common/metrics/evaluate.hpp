@@ -30,6 +30,7 @@ std::vector<SequenceEntry> list_sequences(const std::string& dir_or_manifest, co
 // shows as a step that is large for the amplitude.
 struct MotionStats {
   double amplitude = 0, step = 0;
+  int64_t components = 0;  // connected components of the faces (the mesh's, shared by every frame)
 };
 MotionStats motion_stats(const MeshSequence& s, int64_t frames);
 

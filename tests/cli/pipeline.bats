@@ -122,6 +122,7 @@ for name, r in rows.items():
     for kind in ("shape", "motion"):
         q = r["reconstruction"][kind]
         assert math.isfinite(q["after"]) and q["after"] >= 0, (name, kind, q)
+    assert 0 <= r["one_component"] <= 1, (name, r)
 # latent decodes with the whole code-only field: its error is the field's; no fine-tuning in
 # either baseline; each dictionary says which variant it is.
 for kind in ("shape", "motion"):

@@ -139,3 +139,30 @@ TEST(Evaluate, EmdMetricsBehindTheFlag) {
   EXPECT_EQ(j["COV-EMD"].get<double>(), 1.0);
   EXPECT_TRUE(j.contains("1-NNA-EMD"));
 }
+
+TEST(Evaluate, CountsTheMeshComponentsOfEverySequence) {
+  // A sequence of two spheres side by side (a body and a loose blob) beside one-sphere sequences.
+  auto two_spheres = [] {
+    std::vector<dnf::Mesh> frames;
+    for (int f = 0; f < 4; ++f) {
+      dnf::Mesh a = dnf::test::make_sphere(1.0f + 0.02f * f, 2), b = dnf::test::make_sphere(0.3f, 1);
+      const int32_t base = int32_t(a.vertices.size());
+      for (auto v : b.vertices) a.vertices.push_back({v[0] + 3.0f, v[1], v[2]});
+      for (auto t : b.faces) a.faces.push_back({t[0] + base, t[1] + base, t[2] + base});
+      frames.push_back(a);
+    }
+    return dnf::MeshSequence::from_meshes(frames);
+  };
+  std::vector<dnf::MeshSequence> gen = {breathing_sphere(1.0f, 0.02f), two_spheres(), two_spheres(),
+                                        breathing_sphere(1.0f, 0.04f)};
+  std::vector<dnf::MeshSequence> ref = {breathing_sphere(1.0f, 0.03f), breathing_sphere(1.0f, 0.05f)};
+  EvaluateOptions opt;
+  opt.points = 128;
+  const auto j = evaluate_sets(prepare_set(gen, {"a", "b", "c", "d"}, {"a", "b", "c", "d"}, opt),
+                               prepare_set(ref, {"r", "s"}, {"r", "s"}, opt), PreparedSet{}, opt);
+  EXPECT_EQ(j["per_sample"][0]["components"], 1);
+  EXPECT_EQ(j["per_sample"][1]["components"], 2);
+  EXPECT_EQ(j["references"][1]["components"], 1);
+  EXPECT_DOUBLE_EQ(j["motion"]["generated"]["one_component"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["motion"]["reference"]["one_component"].get<double>(), 1.0);
+}
