@@ -135,6 +135,35 @@ assert set(t["separated"]) >= {"MMD-CD", "COV-CD", "1-NNA-CD"}, t["separated"].k
 PY
 }
 
+@test "tuning a dictionary's fine-tuning retrains the DNF chain, not the ablation's baselines" {
+  [ -s "$RUN/ablation/latent/metrics.json" ] || skip "needs the ablation test's baselines"
+  cp -a "$RUN" copy  # the stamps are rewritten even by make -n: leave the run's own alone
+  cp "$DNF_ROOT/pipelines/presets/tiny.json" my.json
+  run make -C "$DNF_ROOT" -q "$PWD/copy/ablation.md" $MAKEVARS OUT="$PWD/copy" PRESET="$PWD/my.json"
+  [ "$status" -eq 0 ] || fail "not up to date with the same settings: $output"
+  python3 - my.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["shape_dict"]["lr"] *= 0.5
+p["motion_dict"]["points_per_instance"] += 1
+json.dump(p, open(sys.argv[1], "w"), indent=1)
+PY
+  run make -C "$DNF_ROOT" --no-print-directory -n "$PWD/copy/ablation.md" $MAKEVARS OUT="$PWD/copy" PRESET="$PWD/my.json"
+  [ "$status" -eq 0 ] || fail "$output"
+  [ "$(grep -c -- '--variant dnf' <<<"$output")" -eq 2 ] || fail "the DNF dictionaries are not remade: $output"
+  [[ "$output" != *"--variant latent"* && "$output" != *"--variant svd"* ]] || fail "a baseline is remade: $output"
+  [[ "$output" != *"/ablation/latent/priors"* ]] || fail "$output"
+  # k is what the svd baseline reads: changing it remakes the baselines.
+  python3 - my.json <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+p["shape_dict"]["k"] -= 1
+json.dump(p, open(sys.argv[1], "w"), indent=1)
+PY
+  run make -C "$DNF_ROOT" --no-print-directory -n "$PWD/copy/ablation.md" $MAKEVARS OUT="$PWD/copy" PRESET="$PWD/my.json"
+  [[ "$output" == *"--variant svd"* ]] || fail "k changed and the svd baseline is not remade: $output"
+}
+
 @test "compare-runs rejects a bad row with exit 2 and a missing run with exit 3" {
   run compare-runs latent
   assert_error 2
