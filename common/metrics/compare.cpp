@@ -173,9 +173,9 @@ std::string comparison_csv(const json& t) {
                  ? num(r["reconstruction"][kind]["after"])
                  : std::string();
     };
-    s += "," + q("shape") + "," + q("motion") + "," + (r.contains("amplitude_ratio") ? num(r["amplitude_ratio"]) : "") +
-         "," + (r.contains("step_ratio") ? num(r["step_ratio"]) : "") + "," +
-         (r.contains("one_component") ? num(r["one_component"]) : "") + "\n";
+    auto value = [&](const char* key) { return r.contains(key) ? num(r[key]) : std::string(); };
+    s += "," + q("shape") + "," + q("motion") + "," + value("amplitude_ratio") + "," + value("step_ratio") + "," +
+         value("one_component") + "\n";
   }
   return s;
 }
