@@ -153,7 +153,8 @@ PY
   [ "$(grep -c -- '--variant dnf' <<<"$output")" -eq 2 ] || fail "the DNF dictionaries are not remade: $output"
   [[ "$output" != *"--variant latent"* && "$output" != *"--variant svd"* ]] || fail "a baseline is remade: $output"
   [[ "$output" != *"/ablation/latent/priors"* ]] || fail "$output"
-  # k is what the svd baseline reads: changing it remakes the baselines.
+  # k is what the svd baseline reads: changing it remakes that baseline, not the latent one
+  # (which keeps every component whatever k is).
   python3 - my.json <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1]))
@@ -162,6 +163,7 @@ json.dump(p, open(sys.argv[1], "w"), indent=1)
 PY
   run make -C "$DNF_ROOT" --no-print-directory -n "$PWD/copy/ablation.md" $MAKEVARS OUT="$PWD/copy" PRESET="$PWD/my.json"
   [[ "$output" == *"--variant svd"* ]] || fail "k changed and the svd baseline is not remade: $output"
+  [[ "$output" != *"--variant latent"* && "$output" != *"/ablation/latent/priors"* ]] || fail "k changed and the latent baseline is remade: $output"
 }
 
 @test "compare-runs rejects a bad row with exit 2 and a missing run with exit 3" {
