@@ -55,7 +55,7 @@ PRESET_SOURCE := $(or $(wildcard $(PRESET)),$(wildcard pipelines/presets/$(PRESE
 # baseline truncates to k; the latent one keeps every component whatever k is, so its shape
 # dictionary reads only the clamp (its error measure) and its motion dictionary no key at all.
 PRESET_SECTIONS := mesh_sample sdf_bake shape_field motion_field shape_dict motion_dict shape_diffusion \
-  motion_diffusion sample extract evaluate shape_dict.svd=k,clamp shape_dict.latent=clamp motion_dict.svd=k
+  motion_diffusion sample extract evaluate shape_dict.svd=k,clamp shape_dict.latent=clamp motion_dict.svd=k motion_dict.latent=
 stamp = $(if $(PRESET_SOURCE),$(OUT)/.preset/$(1).json)
 P := --preset $(PRESET) --seed $(SEED) --force
 T := $(P) --device $(DEVICE)
@@ -156,7 +156,7 @@ $(1)/dict/shape-dict.h5: $(OUT)/fields/shape-field.h5 $(SDF_TRAIN) $(call stamp,
 	@mkdir -p $$(@D)
 	$$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $$< $(SDF_TRAIN) -o $$@ $(T) --variant $(2) $(SVD_SHAPE_FLAGS)
 
-$(1)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(if $(filter-out latent,$(2)),$(call stamp,motion_dict$(if $(filter svd,$(2)),.svd))) | $(BIN)/svd-compress
+$(1)/dict/motion-dict.h5: $(OUT)/fields/motion-field.h5 $(MOTION_TRAIN) $(call stamp,motion_dict$(if $(filter-out dnf,$(2)),.$(2))) | $(BIN)/svd-compress
 	@mkdir -p $$(@D)
 	$$(TIMED) $(LAUNCH) $(BIN)/svd-compress --field $$< $(MOTION_TRAIN) -o $$@ $(T) --variant $(2) $(SVD_MOTION_FLAGS)
 
