@@ -90,6 +90,7 @@ manifest: $(OUT)/manifest.tsv
 # Only pipeline goals read the manifest (so `make help` never generates data).
 PIPELINE_GOALS := pipeline ablation outputs samples fields dicts priors generate metrics preview report $(OUT)/%
 # (Not while animating a mesh: that reads a finished run and must never remake its data.)
+ANIMATING ?=
 ifneq ($(filter $(PIPELINE_GOALS),$(MAKECMDGOALS)),)
 ifeq ($(ANIMATING),)
 -include $(OUT)/manifest.mk
@@ -145,6 +146,7 @@ fields: $(OUT)/fields/shape-field.h5 $(OUT)/fields/motion-field.h5
 PRIOR_THREADS ?=
 prior_threads = $(if $(and $(PRIOR_THREADS),$(if $(findstring --threads,$(1)),,1)),--threads $(PRIOR_THREADS))
 PRIOR_JOBS = $(if $(strip $(LAUNCH)),1,2)
+PRIOR_SPLIT = $(if $(strip $(LAUNCH)),,PRIOR_THREADS=$(HALF_THREADS))
 HALF_THREADS = $(shell n=$$(( $(JOBS) / 2 )); [ $$n -ge 1 ] || n=1; echo $$n)
 
 # From the fields to the metrics, for one dictionary variant in folder R = $(1) (svd-compress
@@ -197,8 +199,16 @@ $(OUT)/ablation.md: $(OUT)/metrics.json $(ABLATION_VARIANTS:%=$(OUT)/ablation/%/
 	$(BIN)/compare-runs latent=$(OUT)/ablation/latent dict-no-ft=$(OUT)/ablation/svd DNF=$(OUT) \
 	  -o $@ --csv $(OUT)/ablation.csv --json $(OUT)/ablation.json --force
 
+# Scheduled like the pipeline (below), with the baselines' dictionaries beside the pipeline's and
+# their priors two at a time, so that `make -j2 ablation` never runs two many-core stages at once.
+ABLATION_DICTS := $(foreach v,$(ABLATION_VARIANTS),$(OUT)/ablation/$(v)/dict/shape-dict.h5 $(OUT)/ablation/$(v)/dict/motion-dict.h5)
+ABLATION_PRIORS := $(foreach v,$(ABLATION_VARIANTS),$(OUT)/ablation/$(v)/priors/shape-prior.h5 $(OUT)/ablation/$(v)/priors/motion-prior.h5)
+
 ablation: build ## Train and evaluate the baselines beside the pipeline: one table (OUT/ablation.md, .csv)
-	@$(MAKE) --no-print-directory $(OUT)/ablation.md
+	@$(MAKE) --no-print-directory -j $(JOBS) samples
+	@$(MAKE) --no-print-directory -j 1 dicts $(ABLATION_DICTS)
+	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(ABLATION_PRIORS) $(PRIOR_SPLIT)
+	@$(MAKE) --no-print-directory -j 1 $(OUT)/ablation.md
 	@echo
 	@cat $(OUT)/ablation.md
 
@@ -267,9 +277,9 @@ outputs: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/report/index.html
 
 pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
 	@$(MAKE) --no-print-directory -j $(JOBS) samples
-	@$(MAKE) --no-print-directory dicts
-	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(if $(strip $(LAUNCH)),,PRIOR_THREADS=$(HALF_THREADS))
-	@$(MAKE) --no-print-directory outputs
+	@$(MAKE) --no-print-directory -j 1 dicts
+	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(PRIOR_SPLIT)
+	@$(MAKE) --no-print-directory -j 1 outputs
 	@echo
 	@echo "pipeline: done ($(OUT))"
 	@echo "  generated animations: $(OUT)/generated/ (.glb for Blender/three.js, .anime, .vdb)"

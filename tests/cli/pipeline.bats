@@ -93,7 +93,7 @@ PY
   done
 }
 
-@test "make ablation trains the baselines on the same fields and prints one table with intervals" {
+@test "make -j2 ablation trains the baselines on the same fields, phase by phase, and prints one table with intervals" {
   # The shared stages are not run again: only the variants' dictionaries and what follows them.
   run make -C "$DNF_ROOT" --no-print-directory -n "$RUN/ablation.md" $MAKEVARS
   [ "$status" -eq 0 ] || fail "$output"
@@ -101,8 +101,17 @@ PY
     [[ "$output" != *"/$stage "* ]] || fail "$stage rerun for the ablation: $output"
   done
   [[ "$output" == *"--variant latent"* && "$output" == *"--variant svd"* ]] || fail "$output"
-  run make -C "$DNF_ROOT" --no-print-directory ablation $MAKEVARS
+  run make -C "$DNF_ROOT" --no-print-directory -j2 ablation $MAKEVARS JOBS=4
   [ "$status" -eq 0 ] || fail "$output"
+  # Under -j2 too, one many-core stage at a time: the dictionaries one after the other, then the
+  # priors two at a time on half the cores (before, make started any two: on the real preset
+  # both priors then trained on every core, 4-6x slower).
+  priors=$(grep -E '/train-(shape|motion) .*/ablation/' <<<"$output") || fail "no baseline prior trained: $output"
+  [ "$(wc -l <<<"$priors")" -eq 4 ] || fail "expected the baselines' 4 priors: $priors"
+  ! grep -v -- '--threads 2' <<<"$priors" || fail "a prior trained on every core"
+  last_dict=$(grep -n '/svd-compress ' <<<"$output" | tail -n 1 | cut -d: -f1)
+  first_prior=$(grep -nE '/train-(shape|motion) ' <<<"$output" | head -n 1 | cut -d: -f1)
+  [ -n "$last_dict" ] && [ "$last_dict" -lt "$first_prior" ] || fail "a prior started before the last dictionary: $output"
   # Printed and written: markdown with the three rows, CSV with a header and three rows.
   for row in latent dict-no-ft DNF; do
     grep -q "^| $row |" "$RUN/ablation.md" || fail "no row $row: $(cat "$RUN/ablation.md")"

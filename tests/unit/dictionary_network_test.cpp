@@ -101,7 +101,10 @@ TEST_P(DictionaryNetworkTest, FactorisedAndComposedPathsAgree) {
   torch::set_num_threads(1);
   const std::string kind = GetParam();
   dnf::nn::Field w = read_small_field(kind, 2, 2, 11);
-  // Truncated, with a residual of real size and perturbed per-instance coefficients.
+  // Truncated, with a residual of real size and perturbed per-instance coefficients. (Seeded
+  // first: the residual's initialisation draws from torch's generator, which libtorch seeds
+  // differently in every process.)
+  torch::manual_seed(2);
   DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
   const int64_t B = 4, P = 64;
   torch::manual_seed(3);
@@ -128,6 +131,7 @@ TEST_P(DictionaryNetworkTest, Bfloat16ProductsStayCloseToFloat32OnBothPaths) {
   torch::set_num_threads(1);
   const std::string kind = GetParam();
   dnf::nn::Field w = read_small_field(kind, 2, 2, 17);
+  torch::manual_seed(4);  // the residual's initialisation (see FactorisedAndComposedPathsAgree)
   DictionaryNetwork net(w.net, /*k=*/5, /*r=*/3, /*residual_std=*/0.3);
   const int64_t B = 3, P = 200;
   torch::manual_seed(5);
@@ -152,7 +156,8 @@ TEST_P(DictionaryNetworkTest, Bfloat16ProductsStayCloseToFloat32OnBothPaths) {
     EXPECT_EQ(net->layer(1)->Ru.scalar_type(), torch::kFloat32) << name;
     const double scale = out[0].abs().max().item<double>();
     const double diff = (out[1] - out[0]).abs().max().item<double>();
-    // Within 4% of the output's range (measured 3.3% on this random field's shape output).
+    // Within 4% of the output's range (measured with this seed: 1.5% shape and 1.6% motion on the
+    // factorised path, 0.6% and 0.7% composed; unseeded, some residuals reached 6%).
     EXPECT_LT(diff, 0.04 * scale + 1e-3) << kind << " " << name;
     EXPECT_GT(diff, 0.0) << kind << " " << name;  // the bf16 products did run
     for (const torch::Tensor* g : {grad_q, grad_r}) {
@@ -175,6 +180,7 @@ TEST(DictionaryNetwork, PathChoiceFollowsPointsPerInstance) {
 
 TEST(DictionaryNetwork, GradientsReachCoefficientsAndResidualOnBothPaths) {
   dnf::nn::Field w = read_small_field("shape", 2, 1, 5);
+  torch::manual_seed(1);  // the residual's initialisation and the codes
   DictionaryNetwork net(w.net, 6, 3, 0.1);
   const torch::Tensor x = random_points(2, 16, 4);
   const torch::Tensor codes = torch::randn({2, 6});
