@@ -199,16 +199,21 @@ $(OUT)/ablation.md: $(OUT)/metrics.json $(ABLATION_VARIANTS:%=$(OUT)/ablation/%/
 	$(BIN)/compare-runs latent=$(OUT)/ablation/latent dict-no-ft=$(OUT)/ablation/svd DNF=$(OUT) \
 	  -o $@ --csv $(OUT)/ablation.csv --json $(OUT)/ablation.json --force
 
-# Scheduled like the pipeline (below), with the baselines' dictionaries beside the pipeline's and
-# their priors two at a time, so that `make -j2 ablation` never runs two many-core stages at once.
+# `make pipeline` and `make ablation` run in phases (see PRIOR_THREADS above), each with its own -j,
+# so that `make -j2` never runs two many-core stages at once: the samples JOBS at a time, the
+# dictionaries (the pipeline's, then $(1)) one at a time, the priors (the pipeline's and $(2)) two
+# at a time on half the cores, then $(3).
+define phased
+	@$(MAKE) --no-print-directory -j $(JOBS) samples
+	@$(MAKE) --no-print-directory -j 1 dicts $(1)
+	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(2) $(PRIOR_SPLIT)
+	@$(MAKE) --no-print-directory -j 1 $(3)
+endef
 ABLATION_DICTS := $(foreach v,$(ABLATION_VARIANTS),$(OUT)/ablation/$(v)/dict/shape-dict.h5 $(OUT)/ablation/$(v)/dict/motion-dict.h5)
 ABLATION_PRIORS := $(foreach v,$(ABLATION_VARIANTS),$(OUT)/ablation/$(v)/priors/shape-prior.h5 $(OUT)/ablation/$(v)/priors/motion-prior.h5)
 
 ablation: build ## Train and evaluate the baselines beside the pipeline: one table (OUT/ablation.md, .csv)
-	@$(MAKE) --no-print-directory -j $(JOBS) samples
-	@$(MAKE) --no-print-directory -j 1 dicts $(ABLATION_DICTS)
-	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(ABLATION_PRIORS) $(PRIOR_SPLIT)
-	@$(MAKE) --no-print-directory -j 1 $(OUT)/ablation.md
+	$(call phased,$(ABLATION_DICTS),$(ABLATION_PRIORS),$(OUT)/ablation.md)
 	@echo
 	@cat $(OUT)/ablation.md
 
@@ -276,10 +281,7 @@ report: $(OUT)/report/index.html
 outputs: $(OUT)/metrics.json $(OUT)/preview.png $(OUT)/report/index.html
 
 pipeline: build ## Full run on your data: DATA=... PRESET=... OUT=... (see docs/pipeline.md)
-	@$(MAKE) --no-print-directory -j $(JOBS) samples
-	@$(MAKE) --no-print-directory -j 1 dicts
-	@$(MAKE) --no-print-directory -j $(PRIOR_JOBS) priors $(PRIOR_SPLIT)
-	@$(MAKE) --no-print-directory -j 1 outputs
+	$(call phased,,,outputs)
 	@echo
 	@echo "pipeline: done ($(OUT))"
 	@echo "  generated animations: $(OUT)/generated/ (.glb for Blender/three.js, .anime, .vdb)"
