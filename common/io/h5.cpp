@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cstring>
-#include <functional>
 #include <limits>
 
 #include "common/io/atomic_file.hpp"
@@ -18,8 +17,14 @@ namespace dnf::h5 {
 namespace {
 
 // HDF5 prints its own error stacks by default; we report our own one-line errors instead.
+// Its free list of fixed-size blocks keeps at most 256 KiB per kind by default, less than one
+// file's metadata cache (512 KiB): every open then allocated, zeroed and unmapped it afresh,
+// a third of the time of opening a small file under a sanitizer. 1 MiB per kind keeps two.
 struct SilenceHdf5 {
-  SilenceHdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+  SilenceHdf5() {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    H5set_free_list_limits(4 << 20, 1 << 20, 4 << 20, 256 << 10, 16 << 20, 1 << 20);
+  }
 };
 const SilenceHdf5 silence_hdf5;
 
@@ -537,18 +542,35 @@ void Reader::walk_image(const std::vector<char>& image, const std::string& name)
   const auto attempt = [](auto&& f) {
     try {
       f();
+    } catch (const std::bad_alloc&) {
+      throw;  // the trial's answer: the reader would need more memory than it may have
     } catch (const std::exception&) {
     }
   };
-  std::function<void(const std::string&)> visit = [&](const std::string& object) {
-    attempt([&] {
-      for (const auto& key : r.attr_names(object)) attempt([&] { r.attr(object, key); });
-    });
-    attempt([&] {
-      for (const auto& child : r.children(object)) visit(object + "/" + child);
-    });
+  // Every object once, groups with their links: H5Ovisit reaches each object a single time, so
+  // a group linked into itself ends the walk (recursing over the links never ended, building
+  // ever longer paths until the memory limit stopped it).
+  struct Object {
+    std::string path;
+    bool group;
   };
-  visit("");
+  std::vector<Object> objects;
+  auto collect = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    try {
+      const std::string n = name;
+      static_cast<std::vector<Object>*>(data)->push_back({n == "." ? "" : "/" + n, info->type == H5O_TYPE_GROUP});
+      return 0;
+    } catch (...) {
+      return -1;  // out of memory: no exception through the library's frames
+    }
+  };
+  H5Ovisit2(r.impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, collect, &objects, H5O_INFO_BASIC);
+  for (const Object& o : objects) {
+    attempt([&] {
+      for (const auto& key : r.attr_names(o.path)) attempt([&] { r.attr(o.path, key); });
+    });
+    if (o.group) attempt([&] { r.children(o.path); });
+  }
   attempt([&] {
     for (const auto& d : r.datasets())
       attempt([&] {

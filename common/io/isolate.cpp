@@ -13,11 +13,19 @@
 #include <cerrno>
 #include <cstdio>
 #include <limits>
+#include <new>
 #include <thread>
 
 // Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
 // child clears it so a fuzzer does not record the child's crash as its own.
 extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+// Their allocation hooks: how a sanitized child counts what it allocates (RLIMIT_AS cannot bound
+// it there, and the resident set grows only as fast as the pages are touched).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
+                                                         void (*free_hook)(const volatile void*))
+    __attribute__((weak));
+extern "C" size_t __sanitizer_get_allocated_size(const volatile void* p) __attribute__((weak));
+extern "C" int __sanitizer_get_ownership(const volatile void* p) __attribute__((weak));
 
 namespace dnf::io {
 
@@ -34,6 +42,7 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 constexpr int kOutOfMemoryExit = 97;
+constexpr int kBlockTooLargeExit = 98;
 
 // /proc/self/statm: the address-space size and the resident set, in bytes.
 struct Statm {
@@ -50,12 +59,14 @@ Statm statm() {
 }
 
 // What a child's wait status says, for a child given `seconds` and `extra_memory_bytes`.
-std::string describe(int status, uint64_t extra_memory_bytes, int seconds) {
+std::string describe(int status, uint64_t extra_memory_bytes, uint64_t largest_block, int seconds) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
   if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) return "did not finish in " + std::to_string(seconds) + " s";
   if (WIFSIGNALED(status)) return "crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
   if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit)
     return "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kBlockTooLargeExit)
+    return "allocated a block of more than " + std::to_string(largest_block >> 20) + " MiB";
   return "failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
 }
 
@@ -106,12 +117,36 @@ bool recv_all(int fd, void* data, size_t n) {
 }
 
 struct Request {
-  uint64_t bytes, extra_memory, where_length;
+  uint64_t bytes, extra_memory, largest_block, where_length;
   int64_t seconds;
 };
 
 // The child's resident limit for the call in progress (the watchdog thread reads it).
 std::atomic<uint64_t> g_resident_limit{std::numeric_limits<uint64_t>::max()};
+
+// In a sanitized child: the bytes allocated and not yet freed since the hooks went in (negative
+// when more was freed than allocated since), and what the call in progress may add to it. A
+// memory bomb then ends at the allocation that crosses the limit, before any page of it is
+// touched: a bomb of many small blocks had taken about 2 s to reach 78 MiB resident.
+std::atomic<int64_t> g_allocated{0};
+std::atomic<int64_t> g_allocation_limit{std::numeric_limits<int64_t>::max()};
+std::atomic<uint64_t> g_block_limit{std::numeric_limits<uint64_t>::max()};
+void count_malloc(const volatile void*, size_t n) {
+  if (n > g_block_limit.load(std::memory_order_relaxed)) _exit(kBlockTooLargeExit);
+  if (g_allocated.fetch_add(int64_t(n), std::memory_order_relaxed) + int64_t(n) > g_allocation_limit.load())
+    _exit(kOutOfMemoryExit);
+}
+void count_free(const volatile void* p) {
+  // Not every pointer freed is the sanitizer's (a damaged file can make a library free a bad one:
+  // the sanitizer reports that itself, after this hook).
+  if (p && __sanitizer_get_ownership(p))
+    g_allocated.fetch_sub(int64_t(__sanitizer_get_allocated_size(p)), std::memory_order_relaxed);
+}
+bool count_allocations() {
+  return kSanitized && __sanitizer_install_malloc_and_free_hooks && __sanitizer_get_allocated_size &&
+         __sanitizer_get_ownership &&
+         __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free) != 0;
+}
 constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
 }  // namespace
 
@@ -136,6 +171,7 @@ bool TrialWorker::spawn() {
     become_trial_child();
     const int fd = sv[1];
     const uint64_t start = statm().resident;
+    const bool counting = count_allocations();
     std::thread([] {
       for (;;) {
         if (statm().resident > g_resident_limit.load()) _exit(kOutOfMemoryExit);
@@ -150,16 +186,30 @@ bool TrialWorker::spawn() {
       if (!recv_all(fd, bytes.data(), bytes.size()) || !recv_all(fd, where.data(), where.size())) _exit(0);
       limit_address_space(q.extra_memory);
       g_resident_limit = statm().resident + q.extra_memory;
+      if (counting) {
+        g_allocation_limit = g_allocated.load() + int64_t(q.extra_memory);
+        g_block_limit = q.largest_block;
+      }
       alarm(static_cast<unsigned>(q.seconds));
+      // An allocation the child could not make (its address-space limit, or a sanitizer's largest
+      // allocation) is one the parent would try too, without a limit: the file's answer, and the
+      // child, whose memory did not grow, serves on.
+      bool refused = false;
       try {
         parse_(bytes, where);
+      } catch (const std::bad_alloc&) {
+        refused = true;
       } catch (...) {
       }
       alarm(0);
+      g_allocation_limit = std::numeric_limits<int64_t>::max();
+      g_block_limit = std::numeric_limits<uint64_t>::max();
       g_resident_limit = std::numeric_limits<uint64_t>::max();
       std::vector<char>().swap(bytes);
-      const char answer = statm().resident > start + kRecycleBytes ? 'R' : 'K';  // R: fine, and leaving
-      if (!send_all(fd, &answer, 1) || answer == 'R') _exit(0);
+      // K: fine; M: an allocation was refused; R, N: the same, and leaving (it grew too much).
+      const bool leave = statm().resident > start + kRecycleBytes;
+      const char answer = refused ? (leave ? 'N' : 'M') : (leave ? 'R' : 'K');
+      if (!send_all(fd, &answer, 1) || leave) _exit(0);
     }
   }
   close(sv[1]);
@@ -180,13 +230,13 @@ int TrialWorker::reap() {
 }
 
 std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes,
-                             int seconds) {
+                             int seconds, uint64_t largest_block) {
   if (seconds < 1) seconds = 1;
   std::lock_guard<std::mutex> lock(mutex_);
   for (int attempt = 0; attempt < 2; ++attempt) {
     if (pid_ < 0 && !spawn()) return "";  // no process can be forked: the caller's own parse decides
     const bool fresh = served_ == 0;
-    const Request q{bytes.size(), extra_memory_bytes, where.size(), seconds};
+    const Request q{bytes.size(), extra_memory_bytes, largest_block, where.size(), seconds};
     if (!send_all(fd_, &q, sizeof q) || !send_all(fd_, bytes.data(), bytes.size()) ||
         !send_all(fd_, where.data(), where.size())) {
       reap();  // it left (or died) before this call: a new one takes it
@@ -200,18 +250,19 @@ std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& 
     char answer = 0;
     if (ready > 0 && recv_all(fd_, &answer, 1)) {
       ++served_;
-      if (answer == 'R') reap();
-      return "";
+      if (answer == 'R' || answer == 'N') reap();
+      return answer == 'M' || answer == 'N' ? "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB" : "";
     }
     if (ready == 0) kill(pid_, SIGKILL);
     const int status = reap();
     const std::string what = ready == 0 ? "did not finish in " + std::to_string(seconds) + " s"
-                                        : describe(status, extra_memory_bytes, seconds);
+                                        : describe(status, extra_memory_bytes, largest_block, seconds);
     // A crash or an odd exit in a child that had served earlier calls may come from what it kept
     // from them: a fresh child decides. Time and memory are the file's own (limits count from
     // the call's start).
     const bool file_own = WIFSIGNALED(status) ? WTERMSIG(status) == SIGALRM || ready == 0
-                                              : WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit;
+                                              : WIFEXITED(status) && (WEXITSTATUS(status) == kOutOfMemoryExit ||
+                                                                      WEXITSTATUS(status) == kBlockTooLargeExit);
     if (fresh || file_own) return what.empty() ? "failed (the trial process ended without an answer)" : what;
   }
   return "";

@@ -12,7 +12,8 @@
 namespace dnf::io {
 
 // Trial parses of one kind in a long-lived child process, with a memory limit (resident memory,
-// and address space where no sanitizer owns it) and a time limit per call. Forked at the first
+// and address space where no sanitizer owns it, or the bytes allocated where one does) and a time
+// limit per call. Forked at the first
 // call, the child serves every later one (the bytes go down a socket, the verdict comes back), so
 // a program or a fuzzer that trial-reads many files forks once instead of once per file (a fork
 // was most of a small file's trial parse: about 10 ms under a sanitizer). A crash, a hang or too
@@ -35,7 +36,12 @@ class TrialWorker {
   // caller's own parse reports the error), else what went wrong: "crashed (signal 11)", "did not
   // finish in N s", "needed more than N MiB". Returns "" without a trial where no process can be
   // forked.
-  std::string run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes, int seconds);
+  // Where a sanitizer counts the child's allocations, a single block larger than
+  // `largest_block` ends it too ("allocated a block of more than N MiB"): for formats in which
+  // nothing legitimately needs a block larger than the file, it stops a size read from damaged
+  // bytes before the block is filled (a 50 MiB metadata string in a 26 KB .vdb).
+  std::string run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes, int seconds,
+                  uint64_t largest_block = UINT64_MAX);
   // Children forked so far (for tests).
   int children() const { return forks_; }
 

@@ -88,6 +88,55 @@ int64_t find_checksum(const std::vector<char>& b, const std::string& where) {
   return -1;
 }
 
+// The sizes OpenVDB reads before a grid's tree (the file's metadata, the grid count, the first
+// grid's descriptor and metadata, its transform's type), checked against the bytes that follow:
+// OpenVDB allocates each string and buffer at the size it reads before reading into it, so a
+// damaged size is a block of up to 4 GiB for a 26 KB file. InputError naming `where` when one
+// cannot fit. (Sizes inside the trees are left to the trial parse.)
+void check_sizes(const std::vector<char>& b, const std::string& where) {
+  Cursor c{b};
+  const auto fail = [&](const std::string& what) { throw InputError("OpenVDB file damaged (" + what + ")", where); };
+  const auto text = [&](const char* what) {
+    uint32_t n = 0;
+    if (!c.take(&n, 4) || n > b.size() - c.at)
+      fail(std::string(what) + " of " + std::to_string(n) + " bytes where " + std::to_string(b.size() - c.at) +
+           " remain");
+    c.at += n;
+    return std::string(b.data() + c.at - n, n);
+  };
+  const auto metadata = [&](const char* what) {
+    uint32_t count = 0;
+    if (!c.take(&count, 4) || count > (b.size() - c.at) / 12)  // each entry: two lengths and a size at least
+      fail(std::string(what) + ": " + std::to_string(count) + " entries do not fit");
+    for (uint32_t i = 0; i < count; ++i) {
+      text("a metadata name");
+      const std::string type = text("a metadata type");
+      uint32_t n = 0;
+      if (!c.take(&n, 4) || n > b.size() - c.at)
+        fail("a metadata value of " + std::to_string(n) + " bytes where " + std::to_string(b.size() - c.at) +
+             " remain");
+      // Delayed-load metadata holds one entry per leaf node, and each leaf takes 64 bytes of the
+      // file at least.
+      uint32_t leaves = 0;
+      if (type == "__delayedload" && n >= 4 && (std::memcpy(&leaves, b.data() + c.at, 4), leaves > b.size() / 64))
+        fail("delayed-load metadata for " + std::to_string(leaves) + " leaf nodes");
+      c.at += n;
+    }
+  };
+  c.skip(8 + 4 + 4 + 4 + 1 + 36);  // magic, file version, library version, grid offsets flag, UUID
+  metadata("the file's metadata");
+  int32_t grids = 0;
+  if (!c.take(&grids, 4) || grids < 0 || uint64_t(grids) > (b.size() - c.at) / 40)
+    fail(std::to_string(grids) + " grids do not fit the file");
+  if (grids == 0) return;
+  text("a grid name");
+  text("a grid type");
+  text("an instance parent's name");
+  if (!c.skip(3 * 8 + 4)) fail("grid descriptor truncated");  // its three stream positions, compression
+  metadata("a grid's metadata");
+  text("a transform type");
+}
+
 std::string checksum_digits(std::vector<char> b, size_t at) {
   std::memset(b.data() + at, '0', kChecksumDigits);
   char hex[kChecksumDigits + 1];
@@ -97,6 +146,10 @@ std::string checksum_digits(std::vector<char> b, size_t at) {
 
 openvdb::GridPtrVecPtr parse_grids(const std::vector<char>& bytes) {
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
+  // A read past the end throws: OpenVDB reads counts from the stream and loops over them without
+  // checking the stream, so a damaged count (a root node claiming 2^31 children) spun on a failed
+  // stream until the time or memory limit stopped the trial (the fuzzer's slowest inputs).
+  in.exceptions(std::ios::failbit | std::ios::badbit);
   // delayLoad false: a delayed-loading Stream copies itself to a temporary file.
   openvdb::io::Stream stream(in, /*delayLoad=*/false);
   return stream.getGrids();
@@ -141,6 +194,10 @@ LevelSet read_level_set(const std::string& path, const std::string& grid_name) {
 }
 
 namespace {
+// No block OpenVDB allocates for a file is larger than the file (its copies, a metadata string)
+// or this (a tree node's table: 32^3 entries); a larger one is a size read from damaged bytes.
+constexpr uint64_t kLargestBlock = uint64_t(4) << 20;
+
 // Trial parses of .vdb files without our checksum, one child for all of them.
 TrialWorker& vdb_trials() {
   static TrialWorker trials([](const std::vector<char>& bytes, const std::string&) { parse_grids(bytes); });
@@ -155,16 +212,19 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
     const std::string stored(bytes.data() + at, kChecksumDigits);
     if (stored != checksum_digits(bytes, static_cast<size_t>(at)))
       throw InputError("OpenVDB file damaged (checksum mismatch)", where);
-  } else if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey, std::strlen(kChecksumKey))) {
-    throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
-  } else if (const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64),
-                                                      trial_seconds(bytes.size()));
-             !what.empty()) {
-    throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
+  } else {
+    if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey, std::strlen(kChecksumKey)))
+      throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
+    check_sizes(bytes, where);
+    const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64), trial_seconds(bytes.size()),
+                                              kLargestBlock + 2 * bytes.size());
+    if (!what.empty()) throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
   }
   openvdb::GridPtrVecPtr grids;
   try {
     grids = parse_grids(bytes);
+  } catch (const std::ios_base::failure&) {
+    throw InputError("not a readable OpenVDB file (truncated or damaged: it reads past its end)", where);
   } catch (const std::exception& e) {
     throw InputError(std::string("not a readable OpenVDB file: ") + e.what(), where);
   }

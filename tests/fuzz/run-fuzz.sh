@@ -42,9 +42,14 @@ for t in "${targets[@]}"; do
   # Targets that reach HDF5 or OpenVDB: their libraries leak on their own error paths (suppressed
   # in lsan.supp), and a leak check after every such input (symbolising it to match the
   # suppressions) costs more than the input. Leaks are then checked once, when the run ends.
+  # They also trial-read each input in a child process: a malloc larger than any trial's memory
+  # limit (64 MiB + 1100 x 64 KiB) fails there (HDF5 reports it, and the child serves on) instead
+  # of ending it; a new child costs more than most inputs.
+  asan=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0:quarantine_size_mb=16}
   case "$t" in
     anime|obj|ply|off|checkpoint|preset) ;;
-    *) flags+=(-detect_leaks=0) ;;
+    *) flags+=(-detect_leaks=0)
+       [ -n "${ASAN_OPTIONS:-}" ] || asan=detect_leaks=1:allocator_may_return_null=1:max_allocation_size_mb=160:quarantine_size_mb=16 ;;
   esac
   if [ "$seconds" = 0 ]; then
     flags+=(-runs=0)
@@ -56,7 +61,7 @@ for t in "${targets[@]}"; do
   rc=0
   # LD_BIND_NOW and a small quarantine make the readers' trial-parse child cheaper to fork
   # (it then resolves no symbols and copies fewer page tables): about 1.5x the executions.
-  LD_BIND_NOW=1 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0:quarantine_size_mb=16} \
+  LD_BIND_NOW=1 ASAN_OPTIONS=$asan \
     LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
     ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \
     "$build/bin/fuzz-$t" "${flags[@]}" ${FUZZ_FLAGS:-} "$work" "$seeds" >"$log" 2>&1 || rc=$?

@@ -2,6 +2,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
@@ -417,6 +419,23 @@ TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
   auto cut = fb;
   cut.resize(cut.size() * 2 / 3);
   expect_invalid([&] { io::parse_level_set(cut, "cut-foreign.vdb"); }, "cut-foreign.vdb");
+  // Sizes before the trees that cannot fit the file are refused before OpenVDB allocates them:
+  // here the grid name's length (after the 57-byte header, no file metadata, the grid count).
+  auto huge = fb;
+  const uint32_t length = 0xfffff000u;
+  std::memcpy(huge.data() + 57 + 4 + 4, &length, 4);
+  expect_invalid([&] { io::parse_level_set(huge, "huge-name.vdb"); }, "a grid name of 4294963200 bytes");
+  // A file written by OpenVDB's File (grid offsets, delayed-load metadata, as Houdini writes) is
+  // read too.
+  {
+    openvdb::io::File f(dir.file("file.vdb"));
+    f.write(grids);
+    f.close();
+  }
+  const auto written = bytes_of(dir.file("file.vdb"));
+  ASSERT_NE(std::search(written.begin(), written.end(), std::begin("__delayedload"), std::end("__delayedload") - 1),
+            written.end());
+  EXPECT_TRUE(io::parse_level_set(written, "file.vdb").grid);
   // A stream older than OpenVDB 3 (file format below 222) is refused before OpenVDB reads it.
   auto old = fb;
   const uint32_t version = 0;

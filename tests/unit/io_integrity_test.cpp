@@ -120,6 +120,26 @@ TEST(Integrity, OldFormatFilesAndVariableLengthStringsAreRefused) {
   }
 }
 
+// A file without our trailer is walked in a trial process first. A group linked into itself (a
+// cycle a fuzzer made from one of our files) once made that walk recurse, building ever longer
+// paths, until the memory or time limit refused a readable file (2 s later under a sanitizer).
+TEST(Integrity, TrialWalkEndsOnAGroupLinkedIntoItself) {
+  test::TempDir dir;
+  const std::string path = dir.file("cycle.h5");
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_LATEST);
+  hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  ASSERT_GE(f, 0);
+  hid_t g = H5Gcreate2(f, "loop", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(H5Lcreate_hard(f, "loop", g, "again", H5P_DEFAULT, H5P_DEFAULT), 0);
+  H5Gclose(g);
+  H5Fclose(f);
+  H5Pclose(fapl);
+  h5::Reader r(path);  // throws "damaged HDF5 file (reading it needed more than ...)" if the walk loops
+  EXPECT_EQ(r.children(""), std::vector<std::string>{"loop"});
+  EXPECT_EQ(r.children("loop/again/again"), std::vector<std::string>{"again"});
+}
+
 TEST(Integrity, Checksum64ChangesWithAnyByte) {
   std::vector<char> data(1000, 'x');
   const uint64_t base = io::checksum64(data.data(), data.size());

@@ -3,6 +3,7 @@
 // kept from earlier files is not blamed on the file.
 #include <csignal>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -13,8 +14,9 @@
 namespace dnf::io {
 namespace {
 
-// The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'T'
-// throws, 'S' crashes on the third call in the same child (state), anything else returns.
+// The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'A' asks
+// for 64 GiB (more than the child's address space may grow), 'T' throws, 'S' crashes on the third
+// call in the same child (state), anything else returns.
 void parse(const std::vector<char>& bytes, const std::string&) {
   static int calls = 0;
   ++calls;
@@ -31,6 +33,11 @@ void parse(const std::vector<char>& bytes, const std::string&) {
       std::memset(big.data(), 1, big.size());
       volatile char keep = big[12345];
       (void)keep;
+      break;
+    }
+    case 'A': {
+      std::unique_ptr<char[]> huge(new char[size_t(64) << 30]);
+      huge[0] = 1;
       break;
     }
     case 'T':
@@ -58,6 +65,17 @@ TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
   EXPECT_EQ(w.run(file('M'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
   EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
   EXPECT_GE(w.children(), 4);  // one per failure, one for the file after it
+}
+
+// An allocation the child may not make is one the parent would make without a limit: the file
+// is refused (it once passed: the child caught std::bad_alloc like any other error), and the
+// child, whose memory did not grow, serves the next file.
+TEST(TrialWorker, AnAllocationTheChildMayNotMakeRefusesTheFile) {
+  TrialWorker w(&parse);
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('A'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.children(), 1);
 }
 
 TEST(TrialWorker, AFailureFromAnEarlierFileIsNotBlamedOnTheFile) {
