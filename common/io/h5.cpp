@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstring>
 #include <limits>
+#include <new>
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/checksum.hpp"
@@ -547,33 +548,39 @@ void Reader::walk_image(const std::vector<char>& image, const std::string& name)
     } catch (const std::exception&) {
     }
   };
-  // Every object once, groups with their links: H5Ovisit reaches each object a single time, so
-  // a group linked into itself ends the walk (recursing over the links never ended, building
-  // ever longer paths until the memory limit stopped it).
+  // Every object once (its attributes, a group's links, a dataset's data): H5Ovisit reaches each
+  // object a single time, so a group linked into itself ends the walk (recursing over the links
+  // never ended, building ever longer paths until the memory limit stopped it).
   struct Object {
     std::string path;
-    bool group;
+    H5O_type_t type;
   };
-  std::vector<Object> objects;
+  struct Visit {
+    std::vector<Object> objects;
+    bool out_of_memory = false;
+  } visit;
   auto collect = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    auto& v = *static_cast<Visit*>(data);
     try {
       const std::string n = name;
-      static_cast<std::vector<Object>*>(data)->push_back({n == "." ? "" : "/" + n, info->type == H5O_TYPE_GROUP});
+      v.objects.push_back({n == "." ? "" : "/" + n, info->type});
       return 0;
-    } catch (...) {
-      return -1;  // out of memory: no exception through the library's frames
+    } catch (const std::bad_alloc&) {
+      v.out_of_memory = true;  // thrown below: no exception through the library's frames
+      return -1;
     }
   };
-  H5Ovisit2(r.impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, collect, &objects, H5O_INFO_BASIC);
+  H5Ovisit2(r.impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, collect, &visit, H5O_INFO_BASIC);
+  if (visit.out_of_memory) throw std::bad_alloc();
+  const std::vector<Object>& objects = visit.objects;
   for (const Object& o : objects) {
     attempt([&] {
       for (const auto& key : r.attr_names(o.path)) attempt([&] { r.attr(o.path, key); });
     });
-    if (o.group) attempt([&] { r.children(o.path); });
-  }
-  attempt([&] {
-    for (const auto& d : r.datasets())
+    if (o.type == H5O_TYPE_GROUP) attempt([&] { r.children(o.path); });
+    if (o.type == H5O_TYPE_DATASET)
       attempt([&] {
+        const std::string d = o.path.substr(1);
         const std::string t = r.dtype(d);
         if (t == "float32") r.read_f32(d);
         else if (t == "float64") r.read_f64(d);
@@ -582,7 +589,7 @@ void Reader::walk_image(const std::vector<char>& image, const std::string& name)
         else if (t == "uint8") r.read_u8(d);
         else r.read_strings(d);
       });
-  });
+  }
 }
 
 Reader::Reader() : impl_(std::make_unique<Impl>()) {}
