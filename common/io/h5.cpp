@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <set>
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/checksum.hpp"
@@ -421,6 +422,55 @@ struct Reader::Impl {
     if (bytes > 1100.0 * image_bytes + 4096.0) bad("dataset larger than its file could hold", name);
   }
 
+  struct Object {
+    std::string path;  // "" for the root group, else "/a/b"
+    H5O_type_t type;
+  };
+  // Every object the hard links reach, once each. Our own walk, not H5Ovisit: HDF5 1.10 remembers
+  // the objects it visited only when their headers count more than one link, so a damaged group
+  // that links back to itself with a count of 1 made H5Ovisit recurse without end (fuzzing found
+  // it). Soft and external links are not followed (readers open objects by path). A file cannot
+  // hold more objects than it has 16-byte blocks; std::bad_alloc escapes for the trial's answer.
+  std::vector<Object> objects() const {
+    struct Walk {
+      std::string group;
+      std::set<haddr_t> seen;
+      std::vector<Object> found;
+      size_t limit;
+      bool out_of_memory = false, too_many = false;
+    } w{"", {}, {}, static_cast<size_t>(image_bytes / 16) + 1};
+    H5O_info_t root;
+    if (H5Oget_info_by_name2(file.get(), "/", &root, H5O_INFO_BASIC, H5P_DEFAULT) < 0) bad("unreadable root group");
+    w.seen.insert(root.addr);
+    w.found.push_back({"", H5O_TYPE_GROUP});
+    auto link = [](hid_t group, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+      auto& w = *static_cast<Walk*>(data);
+      try {
+        if (info->type != H5L_TYPE_HARD || !w.seen.insert(info->u.address).second) return 0;
+        if (w.found.size() >= w.limit) {
+          w.too_many = true;
+          return -1;
+        }
+        H5O_info_t object;
+        if (H5Oget_info_by_name2(group, name, &object, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return 0;
+        w.found.push_back({w.group + "/" + name, object.type});
+        return 0;
+      } catch (const std::bad_alloc&) {
+        w.out_of_memory = true;  // thrown below: no exception through the library's frames
+        return -1;
+      }
+    };
+    for (size_t next = 0; next < w.found.size() && !w.out_of_memory && !w.too_many; ++next) {
+      if (w.found[next].type != H5O_TYPE_GROUP) continue;
+      w.group = w.found[next].path;
+      Handle g(H5Gopen2(file.get(), w.group.empty() ? "/" : w.group.c_str(), H5P_DEFAULT), H5Gclose);
+      if (g.valid()) H5Literate(g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, link, &w);
+    }
+    if (w.out_of_memory) throw std::bad_alloc();
+    if (w.too_many) bad("more objects than the file could hold");
+    return std::move(w.found);
+  }
+
   Handle open_dataset(const std::string& name) const {
     if (!exists(name)) bad("missing dataset", name);
     Handle ds(H5Dopen2(file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
@@ -548,32 +598,10 @@ void Reader::walk_image(const std::vector<char>& image, const std::string& name)
     } catch (const std::exception&) {
     }
   };
-  // Every object once (its attributes, a group's links, a dataset's data): H5Ovisit reaches each
-  // object a single time, so a group linked into itself ends the walk (recursing over the links
-  // never ended, building ever longer paths until the memory limit stopped it).
-  struct Object {
-    std::string path;
-    H5O_type_t type;
-  };
-  struct Visit {
-    std::vector<Object> objects;
-    bool out_of_memory = false;
-  } visit;
-  auto collect = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
-    auto& v = *static_cast<Visit*>(data);
-    try {
-      const std::string n = name;
-      v.objects.push_back({n == "." ? "" : "/" + n, info->type});
-      return 0;
-    } catch (const std::bad_alloc&) {
-      v.out_of_memory = true;  // thrown below: no exception through the library's frames
-      return -1;
-    }
-  };
-  H5Ovisit2(r.impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, collect, &visit, H5O_INFO_BASIC);
-  if (visit.out_of_memory) throw std::bad_alloc();
-  const std::vector<Object>& objects = visit.objects;
-  for (const Object& o : objects) {
+  // Every object once: its attributes, a group's links, a dataset's data.
+  std::vector<Impl::Object> objects;
+  attempt([&] { objects = r.impl_->objects(); });
+  for (const Impl::Object& o : objects) {
     attempt([&] {
       for (const auto& key : r.attr_names(o.path)) attempt([&] { r.attr(o.path, key); });
     });
@@ -739,11 +767,8 @@ Shape Reader::shape(const std::string& name) const {
 
 std::vector<std::string> Reader::datasets() const {
   std::vector<std::string> out;
-  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
-    if (info->type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(data)->push_back(name);
-    return 0;
-  };
-  H5Ovisit2(impl_->file.get(), H5_INDEX_NAME, H5_ITER_INC, visit, &out, H5O_INFO_BASIC);
+  for (const Impl::Object& o : impl_->objects())
+    if (o.type == H5O_TYPE_DATASET) out.push_back(o.path.substr(1));
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -140,6 +140,16 @@ TEST(Integrity, TrialWalkEndsOnAGroupLinkedIntoItself) {
   EXPECT_EQ(r.children("loop/again/again"), std::vector<std::string>{"again"});
 }
 
+// The same through a damaged group whose object header counts one link although a link leads
+// back to it: HDF5's own H5Ovisit remembers only objects with more than one link and recursed
+// without end (fuzzing found it; the input is a fuzz regression case).
+TEST(Integrity, ObjectWalkEndsOnADamagedCycleH5OvisitMisses) {
+  const std::string path = std::string(DNF_SOURCE_DIR) + "/tests/fuzz/corpus/sdf-samples/regress-cycle-b7018d5c";
+  h5::Reader r(path);  // throws "damaged HDF5 file (reading it needed more than ...)" if the walk loops
+  EXPECT_NO_THROW(r.datasets());
+  EXPECT_FALSE(r.has_attr("", "format"));
+}
+
 TEST(Integrity, Checksum64ChangesWithAnyByte) {
   std::vector<char> data(1000, 'x');
   const uint64_t base = io::checksum64(data.data(), data.size());
