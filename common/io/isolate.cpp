@@ -58,13 +58,17 @@ Statm statm() {
   return {uint64_t(size) * page, uint64_t(resident) * page};
 }
 
+// The answer for a file whose trial needed more memory than `extra_memory_bytes`.
+std::string needed_more(uint64_t extra_memory_bytes) {
+  return "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB";
+}
+
 // What a child's wait status says, for a child given `seconds` and `extra_memory_bytes`.
 std::string describe(int status, uint64_t extra_memory_bytes, uint64_t largest_block, int seconds) {
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
   if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM) return "did not finish in " + std::to_string(seconds) + " s";
   if (WIFSIGNALED(status)) return "crashed (signal " + std::to_string(WTERMSIG(status)) + ")";
-  if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit)
-    return "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB";
+  if (WIFEXITED(status) && WEXITSTATUS(status) == kOutOfMemoryExit) return needed_more(extra_memory_bytes);
   if (WIFEXITED(status) && WEXITSTATUS(status) == kBlockTooLargeExit)
     return "allocated a block of more than " + std::to_string(largest_block >> 20) + " MiB";
   return "failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
@@ -251,7 +255,7 @@ std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& 
     if (ready > 0 && recv_all(fd_, &answer, 1)) {
       ++served_;
       if (answer == 'R' || answer == 'N') reap();
-      return answer == 'M' || answer == 'N' ? "needed more than " + std::to_string(extra_memory_bytes >> 20) + " MiB" : "";
+      return answer == 'M' || answer == 'N' ? needed_more(extra_memory_bytes) : "";
     }
     if (ready == 0) kill(pid_, SIGKILL);
     const int status = reap();

@@ -96,11 +96,16 @@ int64_t find_checksum(const std::vector<char>& b, const std::string& where) {
 void check_sizes(const std::vector<char>& b, const std::string& where) {
   Cursor c{b};
   const auto fail = [&](const std::string& what) { throw InputError("OpenVDB file damaged (" + what + ")", where); };
-  const auto text = [&](const char* what) {
+  // A length-prefixed block (a string, a metadata value): its length, checked to fit.
+  const auto length = [&](const char* what) {
     uint32_t n = 0;
     if (!c.take(&n, 4) || n > b.size() - c.at)
       fail(std::string(what) + " of " + std::to_string(n) + " bytes where " + std::to_string(b.size() - c.at) +
            " remain");
+    return n;
+  };
+  const auto text = [&](const char* what) {
+    const uint32_t n = length(what);
     c.at += n;
     return std::string(b.data() + c.at - n, n);
   };
@@ -111,15 +116,14 @@ void check_sizes(const std::vector<char>& b, const std::string& where) {
     for (uint32_t i = 0; i < count; ++i) {
       text("a metadata name");
       const std::string type = text("a metadata type");
-      uint32_t n = 0;
-      if (!c.take(&n, 4) || n > b.size() - c.at)
-        fail("a metadata value of " + std::to_string(n) + " bytes where " + std::to_string(b.size() - c.at) +
-             " remain");
+      const uint32_t n = length("a metadata value");
       // Delayed-load metadata holds one entry per leaf node, and each leaf takes 64 bytes of the
       // file at least.
-      uint32_t leaves = 0;
-      if (type == "__delayedload" && n >= 4 && (std::memcpy(&leaves, b.data() + c.at, 4), leaves > b.size() / 64))
-        fail("delayed-load metadata for " + std::to_string(leaves) + " leaf nodes");
+      if (type == "__delayedload" && n >= 4) {
+        uint32_t leaves = 0;
+        std::memcpy(&leaves, b.data() + c.at, 4);
+        if (leaves > b.size() / 64) fail("delayed-load metadata for " + std::to_string(leaves) + " leaf nodes");
+      }
       c.at += n;
     }
   };
