@@ -1,9 +1,12 @@
 // Preset loading, command-line overrides and their checks (see preset.hpp).
 #include "common/cli/preset.hpp"
 
-#include <algorithm>
-#include <fstream>
+#include <unistd.h>
 
+#include <algorithm>
+#include <vector>
+
+#include "common/io/atomic_file.hpp"
 #include "common/io/error.hpp"
 
 namespace dnf::cli {
@@ -16,13 +19,13 @@ nlohmann::json load_preset(const std::string& name_or_path) {
     text = it->second;
     where = "preset " + name_or_path;
   } else {
-    std::ifstream in(name_or_path);
-    if (!in) {
+    if (access(name_or_path.c_str(), F_OK) != 0) {
       std::string names;
       for (const auto& [n, _] : builtin) names += (names.empty() ? "" : ", ") + n;
       throw UsageError("unknown preset '" + name_or_path + "'", "use one of " + names + " or a JSON file");
     }
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    const std::vector<char> bytes = io::read_all(name_or_path);  // a folder or an unreadable file: exit 3
+    text.assign(bytes.begin(), bytes.end());
   }
   return parse_preset(text, where, name_or_path);
 }

@@ -10,7 +10,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <iterator>
 #include <random>
@@ -156,14 +155,34 @@ std::vector<char> read_all(const std::string& path) {
     bytes.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
     return bytes;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(std::string("cannot open: ") + std::strerror(errno), path);
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  if (size < 0) throw InputError("cannot read", path);
-  in.seekg(0);
-  bytes.resize(static_cast<size_t>(size));
-  if (!bytes.empty() && !in.read(bytes.data(), size)) throw InputError("cannot read", path);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno), path);
+  struct Close {
+    int fd;
+    ~Close() { ::close(fd); }
+  } closing{fd};
+  struct stat st;
+  if (fstat(fd, &st) != 0) throw InputError(std::string("cannot read: ") + std::strerror(errno), path);
+  // A folder opens, and a stream's seek to its end reported a size of 2^63 (the allocation then
+  // failed as "out of memory"): the size comes from the file's own type and length.
+  if (S_ISDIR(st.st_mode)) throw InputError("a folder, not a file", path);
+  // A regular file is read to its length; a pipe or device until it ends.
+  const bool regular = S_ISREG(st.st_mode);
+  bytes.resize(regular ? static_cast<size_t>(st.st_size) : size_t(1) << 16);
+  size_t got = 0;
+  for (;;) {
+    if (got == bytes.size()) {
+      if (regular) break;
+      bytes.resize(bytes.size() * 2);
+    }
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno), path);
+    if (n == 0) break;
+    got += static_cast<size_t>(n);
+  }
+  if (regular && got != bytes.size()) throw InputError("cannot read (the file shrank while it was read)", path);
+  bytes.resize(got);
   return bytes;
 }
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
 #include <map>
 
@@ -21,6 +22,8 @@ namespace dnf::synth {
 namespace {
 
 const aiScene* read_scene(Assimp::Importer& imp, const std::string& path, unsigned flags) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError("a folder, not a file", path);  // as io::read_all
   const aiScene* s = imp.ReadFile(path, flags);
   if (!s || !s->mRootNode) throw InputError(std::string("assimp cannot read it: ") + imp.GetErrorString(), path);
   if (s->mNumMeshes == 0) throw InputError("the file has no meshes", path);
