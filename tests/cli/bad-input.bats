@@ -47,8 +47,9 @@ check_folder() {
   [ "$status" -eq 0 ] || fail "process substitution: $output"
   [ "$(json_get direct.json '["frames"]')" = "$(python3 -c 'import json,sys; print(json.loads(sys.argv[1])["frames"])' "$output")" ]
   mkfifo fifo
-  cat "$a" >fifo &
+  # The writer gives up after 10 s (a reader that never opened the pipe must not hang the test).
+  timeout 10 bash -c 'cat "$1" >fifo' _ "$a" &
   run anim-info --json fifo
-  wait
+  wait || true
   [ "$status" -eq 0 ] || fail "named pipe: $output"
 }
