@@ -7,7 +7,9 @@
 #include <chrono>
 #include <csignal>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -133,6 +135,17 @@ int Program::run(int argc, char** argv, const std::function<void()>& body) {
       std::cout << describe_options().dump(2) << std::endl;
       return kExitOk;
     }
+  // Every floating-point option refuses nan and inf: CLI11's ranges compare, and nan passes any
+  // comparison ("--memory nan" was accepted). (Preset-backed options check their own values.)
+  for (CLI::Option* o : app_.get_options([](CLI::Option* o) { return o->get_type_name().rfind("FLOAT", 0) == 0; }))
+    o->check(CLI::Validator(
+        [](std::string& v) {
+          char* end = nullptr;
+          const double d = std::strtod(v.c_str(), &end);
+          return end != v.c_str() && *end == '\0' && !std::isfinite(d) ? std::string("must be a finite number")
+                                                                         : std::string();
+        },
+        ""));
   try {
     app_.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -25,9 +25,11 @@ int main(int argc, char** argv) {
   app.add_option("--start", opt.start, "First frame")->capture_default_str();
   app.add_option("--end", opt.end, "One past the last frame (-1 = to the end)")->capture_default_str();
   app.add_option("--stride", opt.stride, "Take every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--fps", opt.fps, "Sampling rate of skinned animations (default 30; MD2 records 10)");
+  app.add_option("--fps", opt.fps, "Sampling rate of skinned animations (default 30; MD2 records 10)")
+      ->check(CLI::Range(0.001, 100000.0));
   app.add_option("--weld-tolerance", opt.weld_tolerance,
                  "Weld vertices closer than this (times the bounding-box diagonal) in every frame")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_flag("--no-weld", no_weld, "Keep coincident vertices apart");
   app.add_flag("--list", list, "Show what the file contains (meshes, bones, animations) and exit");

@@ -53,3 +53,27 @@ check_folder() {
   wait || true
   [ "$status" -eq 0 ] || fail "named pipe: $output"
 }
+
+@test "nan and inf for a floating-point option, and anim-import's --fps and --weld-tolerance out of range: exit 2 naming the option" {
+  require_program fit-shape evaluate synth-animals anim-import
+  printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >t.obj
+  for v in nan inf -inf; do
+    run fit-shape in.h5 -o out.h5 --memory "$v" -q
+    assert_error 2 && [[ "$output" == *"--memory"* ]] || fail "--memory $v: $output"
+    run evaluate --generated a --reference b -o out.json --confidence "$v" -q
+    assert_error 2 && [[ "$output" == *"--confidence"* ]] || fail "--confidence $v: $output"
+    run synth-animals --out out --test-fraction "$v" -q
+    assert_error 2 && [[ "$output" == *"--test-fraction"* ]] || fail "--test-fraction $v: $output"
+  done
+  for v in 0 -1 nan 1e30; do
+    run anim-import t.obj t.obj -o out.anime --fps "$v" -q
+    assert_error 2 && [[ "$output" == *"--fps"* ]] || fail "--fps $v: $output"
+  done
+  for v in -1 1.5 nan; do
+    run anim-import t.obj t.obj -o out.anime --weld-tolerance "$v" -q
+    assert_error 2 && [[ "$output" == *"--weld-tolerance"* ]] || fail "--weld-tolerance $v: $output"
+  done
+  [ -z "$(ls -d out* 2>/dev/null)" ] || fail "left $(ls -d out*)"
+  run anim-import t.obj t.obj -o out.anime --fps 12.5 --weld-tolerance 0 -q
+  [ "$status" -eq 0 ] || fail "valid values refused: $output"
+}
