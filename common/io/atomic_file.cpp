@@ -11,7 +11,6 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
-#include <iterator>
 #include <random>
 
 #include "common/io/error.hpp"
@@ -150,24 +149,23 @@ RemoveUnlessKept::~RemoveUnlessKept() {
 
 std::vector<char> read_all(const std::string& path) {
   std::vector<char> bytes;
-  if (path == "-") {
-    std::cin.sync_with_stdio(false);
-    bytes.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
-    return bytes;
-  }
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const bool from_stdin = path == "-";
+  const int fd = from_stdin ? STDIN_FILENO : ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno), path);
   struct Close {
     int fd;
-    ~Close() { ::close(fd); }
+    ~Close() {
+      if (fd != STDIN_FILENO) ::close(fd);
+    }
   } closing{fd};
   struct stat st;
   if (fstat(fd, &st) != 0) throw InputError(std::string("cannot read: ") + std::strerror(errno), path);
   // A folder opens, and a stream's seek to its end reported a size of 2^63 (the allocation then
   // failed as "out of memory"): the size comes from the file's own type and length.
   if (S_ISDIR(st.st_mode)) throw InputError("a folder, not a file", path);
-  // A regular file is read to its length; a pipe or device until it ends.
-  const bool regular = S_ISREG(st.st_mode);
+  // A regular file is read to its length; a pipe, a device or stdin (from wherever it stands) until
+  // it ends.
+  const bool regular = !from_stdin && S_ISREG(st.st_mode);
   bytes.resize(regular ? static_cast<size_t>(st.st_size) : size_t(1) << 16);
   size_t got = 0;
   for (;;) {
