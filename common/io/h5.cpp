@@ -155,7 +155,18 @@ struct Writer::Impl {
   static Handle untimed(hid_t cls) {
     Handle p(H5Pcreate(cls), H5Pclose);
     H5Pset_obj_track_times(p.get(), 0);
+    keep_compact(p.get(), cls != H5P_DATASET_CREATE);
     return p;
+  }
+  // Links and attributes stay in their object's header (up to 4,096 of each, and attributes up
+  // to HDF5's 64 KiB message size), which HDF5 1.10 checksums. By default a group moves its links,
+  // and an object its attributes, to a fractal heap past 8 of them, and HDF5 checksums no heap
+  // block, so a damaged one crashes the library: the trial child of a file without the dnf4d
+  // trailer crashed on 12% of mutated priors (9 root attributes, groups of 10 or more links).
+  static void keep_compact(hid_t plist, bool links) {
+    constexpr unsigned kMost = 4096;
+    if (links) H5Pset_link_phase_change(plist, kMost, kMost);
+    H5Pset_attr_phase_change(plist, kMost, kMost);
   }
 
   // Every non-empty dataset is chunked along its first axis (about 1 MiB chunks) with a
@@ -215,6 +226,7 @@ Writer::Writer(const std::string& path, const Provenance& prov, bool force)
   // The root group, like every object, without timestamps (same data, same bytes).
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   H5Pset_obj_track_times(fcpl.get(), 0);
+  Impl::keep_compact(fcpl.get(), true);
   impl_->file = Handle(H5Fcreate("dnf-image.h5", H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
   if (!impl_->file.valid()) throw Failure("cannot create HDF5 file (" + path + ")");
   if (!prov.format.empty()) set_format(prov.format, prov.version);
@@ -431,14 +443,18 @@ struct Reader::Impl {
   // that links back to itself with a count of 1 made H5Ovisit recurse without end (fuzzing found
   // it). Soft and external links are not followed (readers open objects by path). A file cannot
   // hold more objects than it has 16-byte blocks; std::bad_alloc escapes for the trial's answer.
-  std::vector<Object> objects() const {
+  // An object whose header HDF5 cannot read (its checksum failed) is an error, except in the
+  // trial's walk (`skip_damaged`), which goes on to read every other object.
+  std::vector<Object> objects(bool skip_damaged = false) const {
     struct Walk {
       std::string group;
       std::set<haddr_t> seen;
       std::vector<Object> found;
       size_t limit;
+      bool skip_damaged;
       bool out_of_memory = false, too_many = false;
-    } w{"", {}, {}, static_cast<size_t>(image_bytes / 16) + 1};
+      std::string damaged;
+    } w{"", {}, {}, static_cast<size_t>(image_bytes / 16) + 1, skip_damaged};
     H5O_info_t root;
     if (H5Oget_info_by_name2(file.get(), "/", &root, H5O_INFO_BASIC, H5P_DEFAULT) < 0) bad("unreadable root group");
     w.seen.insert(root.addr);
@@ -452,7 +468,11 @@ struct Reader::Impl {
           return -1;
         }
         H5O_info_t object;
-        if (H5Oget_info_by_name2(group, name, &object, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return 0;
+        if (H5Oget_info_by_name2(group, name, &object, H5O_INFO_BASIC, H5P_DEFAULT) < 0) {
+          if (w.skip_damaged) return 0;
+          w.damaged = w.group + "/" + name;
+          return -1;
+        }
         w.found.push_back({w.group + "/" + name, object.type});
         return 0;
       } catch (const std::bad_alloc&) {
@@ -460,7 +480,7 @@ struct Reader::Impl {
         return -1;
       }
     };
-    for (size_t next = 0; next < w.found.size() && !w.out_of_memory && !w.too_many; ++next) {
+    for (size_t next = 0; next < w.found.size() && !w.out_of_memory && !w.too_many && w.damaged.empty(); ++next) {
       if (w.found[next].type != H5O_TYPE_GROUP) continue;
       w.group = w.found[next].path;
       Handle g(H5Gopen2(file.get(), w.group.empty() ? "/" : w.group.c_str(), H5P_DEFAULT), H5Gclose);
@@ -468,6 +488,7 @@ struct Reader::Impl {
     }
     if (w.out_of_memory) throw std::bad_alloc();
     if (w.too_many) bad("more objects than the file could hold");
+    if (!w.damaged.empty()) bad("damaged HDF5 file (cannot read an object's header)", w.damaged.substr(1));
     return std::move(w.found);
   }
 
@@ -600,7 +621,7 @@ void Reader::walk_image(const std::vector<char>& image, const std::string& name)
   };
   // Every object once: its attributes, a group's links, a dataset's data.
   std::vector<Impl::Object> objects;
-  attempt([&] { objects = r.impl_->objects(); });
+  attempt([&] { objects = r.impl_->objects(/*skip_damaged=*/true); });
   for (const Impl::Object& o : objects) {
     attempt([&] {
       for (const auto& key : r.attr_names(o.path)) attempt([&] { r.attr(o.path, key); });

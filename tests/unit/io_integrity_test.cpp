@@ -146,8 +146,69 @@ TEST(Integrity, TrialWalkEndsOnAGroupLinkedIntoItself) {
 TEST(Integrity, ObjectWalkEndsOnADamagedCycleH5OvisitMisses) {
   const std::string path = std::string(DNF_SOURCE_DIR) + "/tests/fuzz/corpus/sdf-samples/regress-cycle-b7018d5c";
   h5::Reader r(path);  // throws "damaged HDF5 file (reading it needed more than ...)" if the walk loops
-  EXPECT_NO_THROW(r.datasets());
+  // Its dataset's header is damaged too: listing the datasets says so, naming it.
+  try {
+    r.datasets();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot read an object's header"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(": sdf)"), std::string::npos) << e.what();
+  }
   EXPECT_FALSE(r.has_attr("", "format"));
+}
+
+// Links and attributes stay in the object headers, which HDF5 1.10 checksums, not in fractal
+// heaps, which it does not (past 8 of them by default; the heaps crashed HDF5 in the trial child
+// on 12% of mutated priors, a file with 9 root attributes and groups of 10 or more links).
+TEST(Integrity, LinksAndAttributesStayInCheckedObjectHeaders) {
+  test::TempDir dir;
+  const std::string path = dir.file("many.h5");
+  h5::Provenance p;
+  p.format = "dnf.test";
+  p.producer = "io_integrity_test";
+  {
+    h5::Writer w(path, p, true);
+    const std::vector<float> v = {1, 2, 3};
+    for (int i = 0; i < 40; ++i) {
+      w.write("net/w" + std::to_string(i), v.data(), {3});
+      w.write("net/block" + std::to_string(i % 12) + "/b" + std::to_string(i), v.data(), {3});
+    }
+    for (int i = 0; i < 20; ++i) w.set_attr("key" + std::to_string(i), "value " + std::to_string(i));
+    w.commit();
+  }
+  std::vector<char> bytes = io::read_all(path);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (const char* group : {"/", "/net", "/net/block0"}) {
+    H5G_info_t info{};
+    ASSERT_GE(H5Gget_info_by_name(f, group, &info, H5P_DEFAULT), 0);
+    EXPECT_EQ(info.storage_type, H5G_STORAGE_TYPE_COMPACT) << group << ", " << info.nlinks << " links";
+  }
+  H5O_info_t root{};
+  ASSERT_GE(H5Oget_info2(f, &root, H5O_INFO_NUM_ATTRS | H5O_INFO_META_SIZE), 0);
+  EXPECT_GE(root.num_attrs, 24u);
+  EXPECT_EQ(root.meta_size.attr.heap_size, 0u);  // no attribute heap
+  H5Fclose(f);
+
+  // Without the dnf4d trailer (as another program would copy it), nearly every damaged byte then
+  // fails one of HDF5's own checksums: refused, naming what it is, and the trial child never
+  // crashes. (An object whose header fails its checksum had been left out of the listing.)
+  ASSERT_EQ(std::string(bytes.end() - 24, bytes.end() - 16), "DNFH5CK1");
+  bytes.resize(bytes.size() - 24);
+  ASSERT_NO_THROW(read_everything(bytes));
+  int refused = 0, crashed = 0;
+  for (size_t at = 0; at < bytes.size(); at += std::max<size_t>(1, bytes.size() / 800)) {
+    std::vector<char> bad = bytes;
+    bad[at] ^= 0x5A;
+    try {
+      read_everything(bad);
+    } catch (const InputError& e) {
+      ++refused;
+      crashed += std::string(e.what()).find("crashed") != std::string::npos;
+    }
+  }
+  EXPECT_GT(refused, 700);
+  EXPECT_EQ(crashed, 0) << "of " << refused << " refused";
 }
 
 TEST(Integrity, Checksum64ChangesWithAnyByte) {
