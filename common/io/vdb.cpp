@@ -216,14 +216,18 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
     const std::string stored(bytes.data() + at, kChecksumDigits);
     if (stored != checksum_digits(bytes, static_cast<size_t>(at)))
       throw InputError("OpenVDB file damaged (checksum mismatch)", where);
-  } else {
-    if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey, std::strlen(kChecksumKey)))
-      throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
-    check_sizes(bytes, where);
-    const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64), trial_seconds(bytes.size()),
-                                              kLargestBlock + 2 * bytes.size());
-    if (!what.empty()) throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
+  } else if (memmem(bytes.data(), std::min<size_t>(bytes.size(), size_t(1) << 16), kChecksumKey,
+                    std::strlen(kChecksumKey))) {
+    throw InputError("OpenVDB file damaged (its dnf4d checksum entry is unreadable)", where);
   }
+  // A matching checksum says a file is whole, not that it is safe to parse: anyone can compute
+  // it (the fuzzer learned to, from the comparison, and then a 2 KB file made OpenVDB allocate
+  // 1.9 GB for a metadata name). OpenVDB checks nothing it reads, so every file gets the size
+  // check and the trial parse; the checksum only names the damage.
+  check_sizes(bytes, where);
+  const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64), trial_seconds(bytes.size()),
+                                            kLargestBlock + 2 * bytes.size());
+  if (!what.empty()) throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
   openvdb::GridPtrVecPtr grids;
   try {
     grids = parse_grids(bytes);

@@ -16,6 +16,7 @@
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
 #include "common/io/h5.hpp"
 #include "common/io/mesh_io.hpp"
@@ -436,6 +437,26 @@ TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
   ASSERT_NE(std::search(written.begin(), written.end(), std::begin("__delayedload"), std::end("__delayedload") - 1),
             written.end());
   EXPECT_TRUE(io::parse_level_set(written, "file.vdb").grid);
+  // A matching checksum does not exempt a file from the checks: one of our files with a grid
+  // metadata name claiming 2 GB and the checksum computed again (the fuzzer learned to do that;
+  // OpenVDB then allocated the name) is refused before OpenVDB reads it.
+  {
+    auto forged = good;
+    const std::string name("\x07\0\0\0command", 11);
+    const auto at = std::search(forged.begin(), forged.end(), name.begin(), name.end());
+    ASSERT_NE(at, forged.end());
+    const uint32_t big = 0x7ffff000u;
+    std::memcpy(&*at, &big, 4);
+    const std::string key("dnf_checksum\x06\0\0\0string\x10\0\0\0", 26);
+    const auto digits = std::search(forged.begin(), forged.end(), key.begin(), key.end()) + 26;
+    ASSERT_LT(digits, forged.end());
+    std::fill(digits, digits + 16, '0');
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx",
+                  static_cast<unsigned long long>(io::checksum64(forged.data(), forged.size())));
+    std::copy(hex, hex + 16, digits);
+    expect_invalid([&] { io::parse_level_set(forged, "forged.vdb"); }, "a metadata name of 2147479552 bytes");
+  }
   // A stream older than OpenVDB 3 (file format below 222) is refused before OpenVDB reads it.
   auto old = fb;
   const uint32_t version = 0;
