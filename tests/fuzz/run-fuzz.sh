@@ -16,12 +16,18 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 src=$root/tests/fuzz
 cxx=${FUZZ_CXX:-clang++-15} cc=${FUZZ_CC:-clang-15}
 command -v "$cxx" >/dev/null || { echo "run-fuzz: $cxx not found (make deps installs clang-15 and libfuzzer-15-dev)" >&2; exit 2; }
-if [ ! -f "$build/build.ninja" ]; then
-  CC=$cc CXX=$cxx cmake -S "$src" -B "$build" -G Ninja >"$build.configure.log" 2>&1 ||
-    { cat "$build.configure.log" >&2; exit 1; }
-  rm -f "$build.configure.log"
-fi
-cmake --build "$build" -j "${JOBS:-$(nproc)}" >"$build/build.log" 2>&1 || { tail -n 40 "$build/build.log" >&2; exit 1; }
+# Campaigns started side by side share the build: one configures and builds while the others
+# wait (a target started while another run relinks it fails with "Text file busy").
+mkdir -p "$build"
+(
+  flock 9
+  if [ ! -f "$build/build.ninja" ]; then
+    CC=$cc CXX=$cxx cmake -S "$src" -B "$build" -G Ninja >"$build/configure.log" 2>&1 ||
+      { cat "$build/configure.log" >&2; exit 1; }
+    rm -f "$build/configure.log"
+  fi
+  cmake --build "$build" -j "${JOBS:-$(nproc)}" >"$build/build.log" 2>&1 || { tail -n 40 "$build/build.log" >&2; exit 1; }
+) 9>"$build/.build-lock" || exit 1
 
 targets=("$@")
 if [ ${#targets[@]} = 0 ]; then
