@@ -328,6 +328,21 @@ void Writer::set_attr(const std::string& object, const std::string& key, const n
 
 void seal_superblock(std::vector<char>& image);  // below, beside the reader's check
 
+namespace {
+std::atomic<int> g_trial_walks{0};
+}  // namespace
+
+int trial_walks() { return g_trial_walks.load(); }
+
+bool holds_unchecked_structures(const std::vector<char>& image) {
+  // A fractal heap (dense links and attributes; its blocks are reached through its header), a
+  // version-1 B-tree (old-style groups, whose symbol-table nodes it leads to, and chunk
+  // indexes), a local heap (old-style groups' names), a global heap (variable-length data).
+  for (const char* sig : {"FRHP", "TREE", "HEAP", "GCOL"})
+    if (memmem(image.data(), image.size(), sig, 4)) return true;
+  return false;
+}
+
 // Our HDF5 files end with a trailer after the HDF5 data (which HDF5 and other readers ignore):
 // "DNFH5CK1", the length of the bytes before it and their checksum64. The reader checks it
 // before the library parses anything, because HDF5 does not checksum every structure (the
@@ -564,9 +579,11 @@ struct Reader::Impl {
     if (!io::is_hdf5_bytes(image)) bad("not an HDF5 file");
     const bool checked = trusted || strip_trailer(image, path);
     check_superblock(image, path);
-    if (!checked) {
-      // No dnf4d checksum: every object, attribute and dataset is read once in a child process,
-      // so a damaged file can crash or exhaust only the child.
+    if (!trusted && (!checked || holds_unchecked_structures(image))) {
+      // No dnf4d checksum, or structures whose damage (or a crafted file's) HDF5 would not see:
+      // every object, attribute and dataset is read once in a child process, so a damaged file
+      // can crash or exhaust only the child.
+      ++g_trial_walks;
       static io::TrialWorker trials(&Reader::walk_image);
       const std::string what =
           trials.run(image, path, io::trial_memory(image.size(), 1100), io::trial_seconds(image.size()));

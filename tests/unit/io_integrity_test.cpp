@@ -211,6 +211,47 @@ TEST(Integrity, LinksAndAttributesStayInCheckedObjectHeaders) {
   EXPECT_EQ(crashed, 0) << "of " << refused << " refused";
 }
 
+// A matching trailer says a file is whole, not that HDF5 can parse it safely (anyone can compute
+// it): a file holding structures HDF5 does not checksum (here a fractal heap: a group of 20 links
+// in HDF5's default storage) is walked in the trial child all the same. Ours hold none.
+TEST(Integrity, ATrailerDoesNotExemptUncheckedStructuresFromTheTrial) {
+  test::TempDir dir;
+  const std::vector<char> ours = written_file(dir.file("ours.h5"));
+  EXPECT_FALSE(h5::holds_unchecked_structures(ours));
+  int walks = h5::trial_walks();
+  ASSERT_NO_THROW(read_everything(ours));
+  EXPECT_EQ(h5::trial_walks(), walks);  // our file, trailer matching: no trial
+
+  const std::string path = dir.file("dense.h5");
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_LATEST);
+  hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  ASSERT_GE(f, 0);
+  hid_t space = H5Screate(H5S_SCALAR);
+  const float one = 1;
+  for (int i = 0; i < 20; ++i) {
+    hid_t d = H5Dcreate2(f, ("d" + std::to_string(i)).c_str(), H5T_NATIVE_FLOAT, space, H5P_DEFAULT, H5P_DEFAULT,
+                         H5P_DEFAULT);
+    H5Dwrite(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, &one);
+    H5Dclose(d);
+  }
+  H5Sclose(space);
+  H5Fclose(f);
+  H5Pclose(fapl);
+  std::vector<char> dense = io::read_all(path);
+  EXPECT_TRUE(h5::holds_unchecked_structures(dense));
+  walks = h5::trial_walks();
+  EXPECT_EQ(h5::Reader(dense, "dense.h5").datasets().size(), 20u);
+  EXPECT_EQ(h5::trial_walks(), walks + 1);  // no trailer: walked
+  // The same bytes with a matching trailer, as a crafted file would carry: walked too.
+  const uint64_t length = dense.size(), sum = io::checksum64(dense.data(), dense.size());
+  dense.insert(dense.end(), {'D', 'N', 'F', 'H', '5', 'C', 'K', '1'});
+  dense.insert(dense.end(), reinterpret_cast<const char*>(&length), reinterpret_cast<const char*>(&length) + 8);
+  dense.insert(dense.end(), reinterpret_cast<const char*>(&sum), reinterpret_cast<const char*>(&sum) + 8);
+  EXPECT_EQ(h5::Reader(dense, "dense-trailer.h5").datasets().size(), 20u);
+  EXPECT_EQ(h5::trial_walks(), walks + 2);
+}
+
 TEST(Integrity, Checksum64ChangesWithAnyByte) {
   std::vector<char> data(1000, 'x');
   const uint64_t base = io::checksum64(data.data(), data.size());
