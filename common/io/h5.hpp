@@ -113,7 +113,7 @@ class Reader {
  private:
   Reader();
   // Opens already checked bytes and reads every attribute and dataset, ignoring errors: the
-  // isolated trial parse of a file without a dnf4d checksum.
+  // isolated trial parse of a file without a dnf4d checksum (or holding unchecked structures).
   static void walk_image(const std::vector<char>& image, const std::string& name);
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -126,8 +126,9 @@ void check_superblock(const std::vector<char>& image, const std::string& where);
 
 // True when an HDF5 image holds a structure HDF5 1.10 reads without a checksum (a fractal heap's
 // blocks, a version-1 B-tree and its symbol-table nodes, a local or global heap), found by the
-// signature each begins with (HDF5 checks it when it loads one). Such a file is read after the trial walk even with a matching
-// dnf4d trailer (anyone can compute the trailer); dnf4d's own files hold none.
+// signature each begins with (HDF5 checks it when it loads one). Such a file is read after the
+// trial walk even with a matching dnf4d trailer (anyone can compute the trailer); dnf4d's own
+// files hold none.
 bool holds_unchecked_structures(const std::vector<char>& image);
 
 // How many files this process has walked in a trial child so far (for tests).

@@ -47,6 +47,26 @@ void read_everything(const std::vector<char>& bytes) {
   }
 }
 
+// `good` with one byte damaged at about `places` evenly spaced offsets, each read in full.
+struct Flips {
+  int refused = 0, harmless = 0, crashed = 0;  // crashed: refused because the trial child crashed
+};
+Flips flip_each(const std::vector<char>& good, size_t places) {
+  Flips f;
+  for (size_t at = 0; at < good.size(); at += std::max<size_t>(1, good.size() / places)) {
+    std::vector<char> bad = good;
+    bad[at] ^= 0x5A;
+    try {
+      read_everything(bad);
+      ++f.harmless;  // a byte nothing reads (padding, free space)
+    } catch (const InputError& e) {
+      ++f.refused;
+      f.crashed += std::string(e.what()).find("crashed") != std::string::npos;
+    }
+  }
+  return f;
+}
+
 TEST(Integrity, Lookup3IsHdf5sChecksum) {
   Rng rng(1);
   std::vector<uint8_t> data(200);
@@ -60,18 +80,8 @@ TEST(Integrity, WrittenFilesCarryCheckedSuperblocksAndEveryFlipIsCaught) {
   const std::vector<char> good = written_file(dir.file("a.h5"));
   ASSERT_NO_THROW(read_everything(good));
   EXPECT_EQ(static_cast<int>(good[8]), 3);  // superblock version 3: HDF5 1.10 format, checksummed
-  int caught = 0, harmless = 0;
-  for (size_t at = 0; at < good.size(); at += std::max<size_t>(1, good.size() / 1500)) {
-    std::vector<char> bad = good;
-    bad[at] ^= 0x5A;
-    try {
-      read_everything(bad);
-      ++harmless;  // a byte nothing reads (padding, free space)
-    } catch (const InputError&) {
-      ++caught;
-    }
-  }
-  EXPECT_GT(caught, 900) << "harmless " << harmless;
+  const Flips flips = flip_each(good, 1500);
+  EXPECT_GT(flips.refused, 900) << "harmless " << flips.harmless;
   // Truncated: refused from the superblock's end-of-file address.
   std::vector<char> cut(good.begin(), good.begin() + good.size() / 2);
   try {
@@ -196,19 +206,9 @@ TEST(Integrity, LinksAndAttributesStayInCheckedObjectHeaders) {
   ASSERT_EQ(std::string(bytes.end() - 24, bytes.end() - 16), "DNFH5CK1");
   bytes.resize(bytes.size() - 24);
   ASSERT_NO_THROW(read_everything(bytes));
-  int refused = 0, crashed = 0;
-  for (size_t at = 0; at < bytes.size(); at += std::max<size_t>(1, bytes.size() / 800)) {
-    std::vector<char> bad = bytes;
-    bad[at] ^= 0x5A;
-    try {
-      read_everything(bad);
-    } catch (const InputError& e) {
-      ++refused;
-      crashed += std::string(e.what()).find("crashed") != std::string::npos;
-    }
-  }
-  EXPECT_GT(refused, 700);
-  EXPECT_EQ(crashed, 0) << "of " << refused << " refused";
+  const Flips flips = flip_each(bytes, 800);
+  EXPECT_GT(flips.refused, 700);
+  EXPECT_EQ(flips.crashed, 0) << "of " << flips.refused << " refused";
 }
 
 // A matching trailer says a file is whole, not that HDF5 can parse it safely (anyone can compute
