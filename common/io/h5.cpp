@@ -469,7 +469,7 @@ struct Reader::Impl {
       bool skip_damaged;
       bool out_of_memory = false, too_many = false;
       std::string damaged;
-    } w{"", {}, {}, static_cast<size_t>(image_bytes / 16) + 1, skip_damaged};
+    } w{"", {}, {}, static_cast<size_t>(image_bytes / 16) + 1, skip_damaged, false, false, ""};
     H5O_info_t root;
     if (H5Oget_info_by_name2(file.get(), "/", &root, H5O_INFO_BASIC, H5P_DEFAULT) < 0) bad("unreadable root group");
     w.seen.insert(root.addr);

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <limits>
 #include <new>
@@ -152,7 +153,203 @@ bool count_allocations() {
          __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free) != 0;
 }
 constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
+// A trial child: answers the requests that come down `fd` until the parent closes it.
+[[noreturn]] void serve(TrialWorker::Parse parse, int fd) {
+  const uint64_t start = statm().resident;
+  const bool counting = count_allocations();
+  std::thread([] {
+    for (;;) {
+      if (statm().resident > g_resident_limit.load()) _exit(kOutOfMemoryExit);
+      usleep(2000);
+    }
+  }).detach();
+  for (;;) {
+    Request q{};
+    if (!recv_all(fd, &q, sizeof q)) _exit(0);  // the parent is done (or gone)
+    std::vector<char> bytes(q.bytes);
+    std::string where(q.where_length, '\0');
+    if (!recv_all(fd, bytes.data(), bytes.size()) || !recv_all(fd, where.data(), where.size())) _exit(0);
+    limit_address_space(q.extra_memory);
+    g_resident_limit = statm().resident + q.extra_memory;
+    if (counting) {
+      g_allocation_limit = g_allocated.load() + int64_t(q.extra_memory);
+      g_block_limit = q.largest_block;
+    }
+    alarm(static_cast<unsigned>(q.seconds));
+    // An allocation the child could not make (its address-space limit, or a sanitizer's largest
+    // allocation) is one the parent would try too, without a limit: the file's answer, and the
+    // child, whose memory did not grow, serves on.
+    bool refused = false;
+    try {
+      parse(bytes, where);
+    } catch (const std::bad_alloc&) {
+      refused = true;
+    } catch (...) {
+    }
+    alarm(0);
+    g_allocation_limit = std::numeric_limits<int64_t>::max();
+    g_block_limit = std::numeric_limits<uint64_t>::max();
+    g_resident_limit = std::numeric_limits<uint64_t>::max();
+    std::vector<char>().swap(bytes);
+    // K: fine; M: an allocation was refused; R, N: the same, and leaving (it grew too much).
+    const bool leave = statm().resident > start + kRecycleBytes;
+    const char answer = refused ? (leave ? 'N' : 'M') : (leave ? 'R' : 'K');
+    if (!send_all(fd, &answer, 1) || leave) _exit(0);
+  }
+}
+
+// Forks a child connected to this process by a socket: the child becomes a trial child and runs
+// `in_child` on its end (which does not return); this process gets the other end in `fd`.
+// Returns the child's pid, or -1 where it cannot fork.
+template <class InChild>
+pid_t fork_connected(int& fd, InChild&& in_child) {
+  int sv[2];
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) < 0) return -1;
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(sv[0]);
+    become_trial_child();
+    in_child(sv[1]);
+  }
+  close(sv[1]);
+  if (pid < 0) {
+    close(sv[0]);
+    return -1;
+  }
+  fd = sv[0];
+  return pid;
+}
+
+// The zygote (start_trial_zygote): a copy of the program made while it is small, which forks the
+// trial children on the program's behalf and reaps them. It answers a spawn with the child's pid
+// and its socket (passed as SCM_RIGHTS), and a wait with the child's wait status.
+struct ZygoteRequest {
+  char op;  // 'F': fork a child for the parse function `arg`; 'W': wait for the child `arg`
+  int64_t arg;
+};
+struct Zygote {
+  std::mutex mutex;
+  int fd = -1;
+  pid_t pid = -1;
+};
+Zygote& zygote() {
+  static Zygote z;
+  return z;
+}
+
+bool send_fd(int socket, int64_t pid, int fd) {
+  char control[CMSG_SPACE(sizeof(int))] = {};
+  iovec io{&pid, sizeof pid};
+  msghdr m{};
+  m.msg_iov = &io;
+  m.msg_iovlen = 1;
+  if (fd >= 0) {
+    m.msg_control = control;
+    m.msg_controllen = sizeof control;
+    cmsghdr* c = CMSG_FIRSTHDR(&m);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_RIGHTS;
+    c->cmsg_len = CMSG_LEN(sizeof(int));
+    std::memcpy(CMSG_DATA(c), &fd, sizeof fd);
+  }
+  ssize_t k;
+  while ((k = sendmsg(socket, &m, MSG_NOSIGNAL)) < 0 && errno == EINTR) {
+  }
+  return k == ssize_t(sizeof pid);
+}
+
+// Returns the pid sent with the socket (-1 where the zygote could not fork), or -2 where the
+// zygote is gone; `fd` gets the socket.
+int64_t recv_fd(int socket, int& fd) {
+  char control[CMSG_SPACE(sizeof(int))] = {};
+  int64_t pid = -2;
+  iovec io{&pid, sizeof pid};
+  msghdr m{};
+  m.msg_iov = &io;
+  m.msg_iovlen = 1;
+  m.msg_control = control;
+  m.msg_controllen = sizeof control;
+  ssize_t k;
+  while ((k = recvmsg(socket, &m, MSG_CMSG_CLOEXEC)) < 0 && errno == EINTR) {
+  }
+  if (k != ssize_t(sizeof pid)) return -2;
+  fd = -1;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&m); c; c = CMSG_NXTHDR(&m, c))
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS) std::memcpy(&fd, CMSG_DATA(c), sizeof fd);
+  if (pid >= 0 && fd < 0) return -2;
+  return pid;
+}
+
+[[noreturn]] void run_zygote(int fd) {
+  for (;;) {
+    ZygoteRequest q{};
+    if (!recv_all(fd, &q, sizeof q)) _exit(0);  // the program is done (or gone)
+    if (q.op == 'F') {
+      int child = -1;
+      const pid_t pid = fork_connected(child, [&](int end) {
+        close(fd);
+        serve(reinterpret_cast<TrialWorker::Parse>(q.arg), end);
+      });
+      const bool sent = send_fd(fd, pid, child);
+      if (pid > 0) close(child);
+      if (!sent) _exit(0);
+    } else {
+      int status = 0;
+      while (waitpid(pid_t(q.arg), &status, 0) < 0 && errno == EINTR) {
+      }
+      if (!send_all(fd, &status, sizeof status)) _exit(0);
+    }
+  }
+}
+
+// Asks the zygote for a child serving `parse`: its pid, or -1 (and the zygote is let go) where
+// there is no zygote or it could not fork one.
+pid_t zygote_spawn(TrialWorker::Parse parse, int& fd) {
+  Zygote& z = zygote();
+  std::lock_guard<std::mutex> lock(z.mutex);
+  if (z.fd < 0) return -1;
+  const ZygoteRequest q{'F', int64_t(reinterpret_cast<intptr_t>(parse))};
+  const int64_t pid = send_all(z.fd, &q, sizeof q) ? recv_fd(z.fd, fd) : -2;
+  if (pid == -2) {  // gone: the program forks its own children from now on
+    close(z.fd);
+    z.fd = -1;
+    while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+    z.pid = -1;
+  }
+  return pid_t(pid < 0 ? -1 : pid);
+}
+
+// The zygote's child `pid`'s wait status (0 where the zygote is gone: it took its children's
+// statuses with it).
+int zygote_wait(pid_t pid) {
+  Zygote& z = zygote();
+  std::lock_guard<std::mutex> lock(z.mutex);
+  int status = 0;
+  const ZygoteRequest q{'W', int64_t(pid)};
+  if (z.fd < 0 || !send_all(z.fd, &q, sizeof q) || !recv_all(z.fd, &status, sizeof status)) return 0;
+  return status;
+}
 }  // namespace
+
+bool start_trial_zygote() {
+  Zygote& z = zygote();
+  std::lock_guard<std::mutex> lock(z.mutex);
+  if (z.fd < 0) z.pid = fork_connected(z.fd, [](int end) { run_zygote(end); });
+  return z.fd >= 0;
+}
+
+void stop_trial_zygote() {
+  Zygote& z = zygote();
+  std::lock_guard<std::mutex> lock(z.mutex);
+  if (z.fd < 0) return;
+  close(z.fd);  // it leaves when its socket closes
+  z.fd = -1;
+  while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
+  }
+  z.pid = -1;
+}
 
 TrialWorker::TrialWorker(Parse parse) : parse_(parse) {}
 
@@ -161,63 +358,12 @@ TrialWorker::~TrialWorker() {
 }
 
 bool TrialWorker::spawn() {
-  int sv[2];
-  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) < 0) return false;
-  std::fflush(nullptr);
-  const pid_t pid = fork();
-  if (pid < 0) {
-    close(sv[0]);
-    close(sv[1]);
-    return false;
-  }
-  if (pid == 0) {
-    close(sv[0]);
-    become_trial_child();
-    const int fd = sv[1];
-    const uint64_t start = statm().resident;
-    const bool counting = count_allocations();
-    std::thread([] {
-      for (;;) {
-        if (statm().resident > g_resident_limit.load()) _exit(kOutOfMemoryExit);
-        usleep(2000);
-      }
-    }).detach();
-    for (;;) {
-      Request q{};
-      if (!recv_all(fd, &q, sizeof q)) _exit(0);  // the parent is done (or gone)
-      std::vector<char> bytes(q.bytes);
-      std::string where(q.where_length, '\0');
-      if (!recv_all(fd, bytes.data(), bytes.size()) || !recv_all(fd, where.data(), where.size())) _exit(0);
-      limit_address_space(q.extra_memory);
-      g_resident_limit = statm().resident + q.extra_memory;
-      if (counting) {
-        g_allocation_limit = g_allocated.load() + int64_t(q.extra_memory);
-        g_block_limit = q.largest_block;
-      }
-      alarm(static_cast<unsigned>(q.seconds));
-      // An allocation the child could not make (its address-space limit, or a sanitizer's largest
-      // allocation) is one the parent would try too, without a limit: the file's answer, and the
-      // child, whose memory did not grow, serves on.
-      bool refused = false;
-      try {
-        parse_(bytes, where);
-      } catch (const std::bad_alloc&) {
-        refused = true;
-      } catch (...) {
-      }
-      alarm(0);
-      g_allocation_limit = std::numeric_limits<int64_t>::max();
-      g_block_limit = std::numeric_limits<uint64_t>::max();
-      g_resident_limit = std::numeric_limits<uint64_t>::max();
-      std::vector<char>().swap(bytes);
-      // K: fine; M: an allocation was refused; R, N: the same, and leaving (it grew too much).
-      const bool leave = statm().resident > start + kRecycleBytes;
-      const char answer = refused ? (leave ? 'N' : 'M') : (leave ? 'R' : 'K');
-      if (!send_all(fd, &answer, 1) || leave) _exit(0);
-    }
-  }
-  close(sv[1]);
-  fd_ = sv[0];
+  int fd = -1;
+  pid_t pid = zygote_spawn(parse_, fd);
+  from_zygote_ = pid > 0;
+  if (!from_zygote_) pid = fork_connected(fd, [this](int end) { serve(parse_, end); });
+  if (pid < 0) return false;
+  fd_ = fd;
   pid_ = pid;
   served_ = 0;
   ++forks_;
@@ -227,7 +373,11 @@ bool TrialWorker::spawn() {
 int TrialWorker::reap() {
   int status = 0;
   if (fd_ >= 0) close(fd_);
-  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  if (from_zygote_) {
+    status = zygote_wait(pid_);
+  } else {
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
   }
   fd_ = pid_ = -1;
   return status;

@@ -24,7 +24,9 @@ namespace dnf::io {
 // answer. One call at a time (calls from several threads wait for each other).
 class TrialWorker {
  public:
-  // `parse` reads `bytes` (named `where` in its errors) and returns or throws.
+  // `parse` reads `bytes` (named `where` in its errors) and returns or throws. It sets up what it
+  // needs itself (a library's initialisation): a child forked from the zygote has the program's
+  // state of when the zygote was made, not of the call.
   using Parse = void (*)(const std::vector<char>& bytes, const std::string& where);
   explicit TrialWorker(Parse parse);
   ~TrialWorker();
@@ -50,8 +52,19 @@ class TrialWorker {
   int reap();  // waits for the child; returns its wait status
   Parse parse_;
   int fd_ = -1, pid_ = -1, served_ = 0, forks_ = 0;
+  bool from_zygote_ = false;  // the child is the zygote's (it reaps it)
   std::mutex mutex_;
 };
+
+// A program that will trial-parse many files (a fuzzer) calls this early, while it is small and
+// has no threads: a small process is forked then, and every later trial child is forked from it
+// (and reaped by it) instead of from the program. A new child then copies that small process, and
+// the program's own pages are not made copy-on-write by each fork. It matters where files crash
+// the trial child often: the prior fuzz target, where about 1 input in 22 crashes HDF5, runs 1.7x
+// the executions a second (about 310 to 530, A/B). Returns false where it cannot fork (trials
+// then fork from the program). stop_trial_zygote ends it; so does the program's end.
+bool start_trial_zygote();
+void stop_trial_zygote();
 
 // The time limit for a trial parse of `bytes` bytes: 5 s plus 1 s per 20 MB.
 inline int trial_seconds(uint64_t bytes) { return 5 + static_cast<int>(bytes / 20000000); }

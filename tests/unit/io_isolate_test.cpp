@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "common/io/isolate.hpp"
 
@@ -16,7 +17,9 @@ namespace {
 
 // The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'A' asks
 // for 64 GiB (more than the child's address space may grow), 'T' throws, 'S' crashes on the third
-// call in the same child (state), anything else returns.
+// call in the same child (state), 'P' crashes in a child of this process itself (not of the
+// zygote), anything else returns.
+pid_t g_test_process = getpid();
 void parse(const std::vector<char>& bytes, const std::string&) {
   static int calls = 0;
   ++calls;
@@ -44,6 +47,9 @@ void parse(const std::vector<char>& bytes, const std::string&) {
       throw std::runtime_error("bad file");
     case 'S':
       if (calls >= 3) std::raise(SIGSEGV);
+      break;
+    case 'P':
+      if (getppid() == g_test_process) std::raise(SIGSEGV);
       break;
   }
 }
@@ -89,6 +95,31 @@ TEST(TrialWorker, AFailureFromAnEarlierFileIsNotBlamedOnTheFile) {
   // A file that crashes a fresh child too is reported.
   EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
   EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+}
+
+// With a zygote, children are forked from it (their parent is not this process), and what
+// becomes of them reaches the caller as before: the zygote reaps them and passes on the status.
+TEST(TrialWorker, AZygoteForksTheChildrenAndPassesOnWhatBecameOfThem) {
+  {
+    TrialWorker without(&parse);
+    EXPECT_EQ(without.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+  }
+  ASSERT_TRUE(start_trial_zygote());
+  {
+    TrialWorker w(&parse);
+    EXPECT_EQ(w.run(file('P'), "f", 64 * kMiB, 5), "");
+    EXPECT_EQ(w.run(file('T'), "f", 64 * kMiB, 5), "");
+    EXPECT_EQ(w.children(), 1);
+    EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+    EXPECT_EQ(w.run(file('H'), "f", 64 * kMiB, 1), "did not finish in 1 s");
+    EXPECT_EQ(w.run(file('M'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
+    EXPECT_EQ(w.run(file('P'), "f", 64 * kMiB, 5), "");
+    EXPECT_GE(w.children(), 4);
+  }
+  stop_trial_zygote();
+  // Once it is gone, children are forked from this process again.
+  TrialWorker after(&parse);
+  EXPECT_EQ(after.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
 }
 
 }  // namespace
