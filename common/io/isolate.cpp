@@ -303,15 +303,15 @@ int64_t recv_fd(int socket, int& fd) {
   }
 }
 
-// Asks the zygote for a child serving `parse`: its pid, or -1 (and the zygote is let go) where
-// there is no zygote or it could not fork one.
+// Asks the zygote for a child serving `parse`: its pid, or -1 where there is no zygote or it
+// could not fork one. A zygote found gone is reaped, and the program forks its own children.
 pid_t zygote_spawn(TrialWorker::Parse parse, int& fd) {
   Zygote& z = zygote();
   std::lock_guard<std::mutex> lock(z.mutex);
   if (z.fd < 0) return -1;
   const ZygoteRequest q{'F', int64_t(reinterpret_cast<intptr_t>(parse))};
   const int64_t pid = send_all(z.fd, &q, sizeof q) ? recv_fd(z.fd, fd) : -2;
-  if (pid == -2) {  // gone: the program forks its own children from now on
+  if (pid == -2) {
     close(z.fd);
     z.fd = -1;
     while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
