@@ -1,9 +1,15 @@
 // Isolated trial parses (see isolate.hpp).
 #include "common/io/isolate.hpp"
 
+#include <linux/audit.h>
+#include <linux/filter.h>
+#include <linux/seccomp.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,11 +17,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <cstring>
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <thread>
+#include <vector>
 
 // Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
 // child clears it so a fuzzer does not record the child's crash as its own.
@@ -75,7 +83,63 @@ std::string describe(int status, uint64_t extra_memory_bytes, uint64_t largest_b
   return "failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
 }
 
-// In a new child: stderr to /dev/null, and a crash or the child's own alarm is the answer the
+// Seccomp filters for the trial processes (kept by their children; where the kernel has none,
+// nothing changes). A sanitizer's report in a trial child (a C++ allocation above its largest
+// ends the process with one) started its symbolizer, a program that read the debug information
+// for each report printed to /dev/null: most of the .vdb fuzz target's time (525-705 against
+// 1,053-1,275 executions a second with starting it forbidden, A/B). The report now goes out
+// unsymbolized.
+#if defined(__x86_64__)
+constexpr uint32_t kAuditArch = AUDIT_ARCH_X86_64;
+#elif defined(__aarch64__)
+constexpr uint32_t kAuditArch = AUDIT_ARCH_AARCH64;
+#else
+constexpr uint32_t kAuditArch = 0;  // no filter
+#endif
+void install_filter(std::vector<sock_filter> body) {
+  if (kAuditArch == 0) return;
+  std::vector<sock_filter> f = {
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, arch)),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kAuditArch, 1, 0),
+      BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW),
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, nr)),
+  };
+  f.insert(f.end(), body.begin(), body.end());
+  f.push_back(BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW));
+  const sock_fprog program{static_cast<unsigned short>(f.size()), f.data()};
+  if (prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) == 0) prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, &program);
+}
+// Fails the syscall `nr` with `error` (the accumulator holds the syscall number).
+sock_filter deny_jump(uint32_t nr) { return BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, nr, 0, 1); }
+sock_filter deny_return(int error) {
+  return BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | (uint32_t(error) & SECCOMP_RET_DATA));
+}
+
+// No trial process (the zygote included) runs a program.
+void forbid_exec() {
+  install_filter({deny_jump(__NR_execve), deny_return(EPERM), deny_jump(__NR_execveat), deny_return(EPERM)});
+}
+
+// A trial child, once its watchdog thread runs, makes no process: a sanitizer's report then does
+// not even fork for its symbolizer. Threads are still allowed (clone with CLONE_THREAD; clone3,
+// whose flags a filter cannot read, says ENOSYS, and the C library falls back to clone).
+void forbid_fork() {
+  install_filter({
+      deny_jump(__NR_clone3), deny_return(ENOSYS),
+#if defined(__NR_fork)
+      deny_jump(__NR_fork), deny_return(EPERM),
+#endif
+#if defined(__NR_vfork)
+      deny_jump(__NR_vfork), deny_return(EPERM),
+#endif
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, __NR_clone, 0, 3),
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, args[0])),
+      BPF_JUMP(BPF_JMP | BPF_JSET | BPF_K, CLONE_THREAD, 1, 0),
+      deny_return(EPERM),
+  });
+}
+
+// In a new child: stderr to /dev/null, no program started (forbid_exec), and a crash or the child's own alarm is the answer the
 // parent waits for: no handler (a sanitizer's, a fuzzer's: libFuzzer handles SIGALRM) reports
 // it, and no core file is written.
 void become_trial_child() {
@@ -84,6 +148,7 @@ void become_trial_child() {
   if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
+  forbid_exec();
 }
 
 // Limits the child's address space to what it has plus 4 GiB plus `extra` (where no sanitizer
@@ -163,6 +228,7 @@ constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
       usleep(2000);
     }
   }).detach();
+  forbid_fork();
   for (;;) {
     Request q{};
     if (!recv_all(fd, &q, sizeof q)) _exit(0);  // the parent is done (or gone)
@@ -221,7 +287,7 @@ pid_t fork_connected(int& fd, InChild&& in_child) {
   return pid;
 }
 
-// The zygote (start_trial_zygote): a copy of the program made while it is small, which forks the
+// The zygote (use_trial_zygote): a copy of the program made at its first trial, which forks the
 // trial children on the program's behalf and reaps them. It answers a spawn with the child's pid
 // and its socket (passed as SCM_RIGHTS), and a wait with the child's wait status.
 struct ZygoteRequest {
@@ -230,6 +296,7 @@ struct ZygoteRequest {
 };
 struct Zygote {
   std::mutex mutex;
+  bool wanted = false;  // use_trial_zygote was called, and no zygote has failed since
   int fd = -1;
   pid_t pid = -1;
 };
@@ -303,12 +370,18 @@ int64_t recv_fd(int socket, int& fd) {
   }
 }
 
-// Asks the zygote for a child serving `parse`: its pid, or -1 where there is no zygote or it
-// could not fork one. A zygote found gone is reaped, and the program forks its own children.
+// Asks the zygote for a child serving `parse`: its pid, or -1 where no zygote is wanted or it
+// could not fork one. The zygote is forked at the first call (see use_trial_zygote); one found
+// gone is reaped, and the program forks its own children from then on.
 pid_t zygote_spawn(TrialWorker::Parse parse, int& fd) {
   Zygote& z = zygote();
   std::lock_guard<std::mutex> lock(z.mutex);
-  if (z.fd < 0) return -1;
+  if (!z.wanted) return -1;
+  if (z.fd < 0) z.pid = fork_connected(z.fd, [](int end) { run_zygote(end); });
+  if (z.pid < 0) {
+    z.wanted = false;
+    return -1;
+  }
   const ZygoteRequest q{'F', int64_t(reinterpret_cast<intptr_t>(parse))};
   const int64_t pid = send_all(z.fd, &q, sizeof q) ? recv_fd(z.fd, fd) : -2;
   if (pid == -2) {
@@ -317,6 +390,7 @@ pid_t zygote_spawn(TrialWorker::Parse parse, int& fd) {
     while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
     }
     z.pid = -1;
+    z.wanted = false;
   }
   return pid_t(pid < 0 ? -1 : pid);
 }
@@ -333,16 +407,16 @@ int zygote_wait(pid_t pid) {
 }
 }  // namespace
 
-bool start_trial_zygote() {
+void use_trial_zygote() {
   Zygote& z = zygote();
   std::lock_guard<std::mutex> lock(z.mutex);
-  if (z.fd < 0) z.pid = fork_connected(z.fd, [](int end) { run_zygote(end); });
-  return z.fd >= 0;
+  z.wanted = true;
 }
 
 void stop_trial_zygote() {
   Zygote& z = zygote();
   std::lock_guard<std::mutex> lock(z.mutex);
+  z.wanted = false;
   if (z.fd < 0) return;
   close(z.fd);  // it leaves when its socket closes
   z.fd = -1;

@@ -56,14 +56,17 @@ class TrialWorker {
   std::mutex mutex_;
 };
 
-// A program that will trial-parse many files (a fuzzer) calls this early, while it is small and
-// has no threads: a small process is forked then, and every later trial child is forked from it
-// (and reaped by it) instead of from the program. A new child then copies that small process, and
-// the program's own pages are not made copy-on-write by each fork. It matters where files crash
-// the trial child often: the prior fuzz target, where about 1 input in 22 crashes HDF5, runs 1.7x
-// the executions a second (about 310 to 530, A/B). Returns false where it cannot fork (trials
-// then fork from the program). stop_trial_zygote ends it; so does the program's end.
-bool start_trial_zygote();
+// A program that will trial-parse many files (a fuzzer) calls this: from the next trial on, the
+// children are forked (and reaped) by a zygote, a copy of the program made at that trial, instead
+// of by the program. A new child then copies a process that has not grown since, and the
+// program's own pages are not made copy-on-write by each fork. It matters where files crash the
+// trial child often: the prior fuzz target, where about 1 input in 22 crashes HDF5, runs 1.7x
+// the executions a second (about 310 to 530, A/B). The zygote is not forked at once: a library's
+// thread pool (log4cplus, OpenVDB's logging) starts with the program, and a zygote forked while
+// one of its threads held the sanitizer's allocator lock kept it held, so that its children
+// deadlocked in their first allocation of that size (and the fuzzer timed out). Where the zygote
+// cannot be forked or is gone, trials fork from the program. stop_trial_zygote ends it.
+void use_trial_zygote();
 void stop_trial_zygote();
 
 // The time limit for a trial parse of `bytes` bytes: 5 s plus 1 s per 20 MB.

@@ -149,9 +149,10 @@ std::string checksum_digits(std::vector<char> b, size_t at) {
 }
 
 openvdb::GridPtrVecPtr parse_grids(const std::vector<char>& bytes) {
-  // Here and not only in the callers: a trial child forked from a zygote (io::start_trial_zygote)
-  // has the program's state of before the callers ran, and without the grid types registered
-  // every file throws there, which passed a file whose parse allocated 1.7 GB in the program.
+  // Here and not only in the callers: a trial child forked from a zygote (io::use_trial_zygote)
+  // has the program's state of the zygote's making, which can come before these callers ran.
+  // Without the grid types registered every file throws there, and the trial passed a file
+  // whose parse then allocated 1.7 GB in the program.
   init_openvdb();
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
   // A read past the end throws: OpenVDB reads counts from the stream and loops over them without

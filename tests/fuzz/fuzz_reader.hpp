@@ -16,10 +16,10 @@
 #include "common/io/isolate.hpp"
 
 // Readers trial-parse files without a checksum of ours in a child process. The children are forked
-// from a small copy of the fuzzer made here, before the corpus is loaded (io::start_trial_zygote).
+// from a copy of the fuzzer made at its first trial (io::use_trial_zygote), not from the fuzzer.
 // DNF_FUZZ_NO_ZYGOTE=1 forks them from the fuzzer itself (to measure the difference).
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (!std::getenv("DNF_FUZZ_NO_ZYGOTE")) dnf::io::start_trial_zygote();
+  if (!std::getenv("DNF_FUZZ_NO_ZYGOTE")) dnf::io::use_trial_zygote();
   return 0;
 }
 

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -18,7 +19,8 @@ namespace {
 // The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'A' asks
 // for 64 GiB (more than the child's address space may grow), 'T' throws, 'S' crashes on the third
 // call in the same child (state), 'P' crashes in a child of this process itself (not of the
-// zygote), anything else returns.
+// zygote), 'E' runs /bin/true in place of the child (which then ends without an answer), 'F'
+// crashes if it can fork, 'W' crashes if it cannot start a thread, anything else returns.
 pid_t g_test_process = getpid();
 void parse(const std::vector<char>& bytes, const std::string&) {
   static int calls = 0;
@@ -47,6 +49,22 @@ void parse(const std::vector<char>& bytes, const std::string&) {
       throw std::runtime_error("bad file");
     case 'S':
       if (calls >= 3) std::raise(SIGSEGV);
+      break;
+    case 'E':
+      execl("/bin/true", "true", static_cast<char*>(nullptr));
+      break;
+    case 'F': {
+      const pid_t pid = fork();
+      if (pid == 0) _exit(0);
+      if (pid > 0) std::raise(SIGSEGV);
+      break;
+    }
+    case 'W':
+      try {
+        std::thread([] {}).join();
+      } catch (...) {
+        std::raise(SIGSEGV);
+      }
       break;
     case 'P':
       if (getppid() == g_test_process) std::raise(SIGSEGV);
@@ -104,7 +122,7 @@ TEST(TrialWorker, AZygoteForksTheChildrenAndPassesOnWhatBecameOfThem) {
     TrialWorker without(&parse);
     EXPECT_EQ(without.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
   }
-  ASSERT_TRUE(start_trial_zygote());
+  use_trial_zygote();
   {
     TrialWorker w(&parse);
     EXPECT_EQ(w.run(file('P'), "f", 64 * kMiB, 5), "");
@@ -120,6 +138,17 @@ TEST(TrialWorker, AZygoteForksTheChildrenAndPassesOnWhatBecameOfThem) {
   // Once it is gone, children are forked from this process again.
   TrialWorker after(&parse);
   EXPECT_EQ(after.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+}
+
+// A child runs no program and makes no process, but may start threads: a sanitizer's report
+// there had started its symbolizer.
+TEST(TrialWorker, AChildCannotStartAProgramOrAProcess) {
+  TrialWorker w(&parse);
+  EXPECT_EQ(w.run(file('E'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('F'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('W'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  EXPECT_EQ(w.children(), 1);
 }
 
 }  // namespace
