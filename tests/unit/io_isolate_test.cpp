@@ -75,6 +75,16 @@ void parse(const std::vector<char>& bytes, const std::string&) {
 std::vector<char> file(char what) { return std::vector<char>{what, 'x', 'y'}; }
 constexpr uint64_t kMiB = uint64_t(1) << 20;
 
+// A file for the worker, the answer it must get, and the seconds it is given.
+struct Step {
+  char what;
+  std::string answer;
+  int seconds = 5;
+};
+void expect_answers(TrialWorker& w, const std::vector<Step>& steps) {
+  for (const Step& s : steps) EXPECT_EQ(w.run(file(s.what), "f", 64 * kMiB, s.seconds), s.answer) << "file " << s.what;
+}
+
 TEST(TrialWorker, OneChildServesManyFiles) {
   TrialWorker w(&parse);
   for (int i = 0; i < 20; ++i) EXPECT_EQ(w.run(file(i % 2 ? 'T' : 'x'), "f", 64 * kMiB, 5), "");
@@ -83,11 +93,11 @@ TEST(TrialWorker, OneChildServesManyFiles) {
 
 TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
   TrialWorker w(&parse);
-  EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('H'), "f", 64 * kMiB, 1), "did not finish in 1 s");
-  EXPECT_EQ(w.run(file('M'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  expect_answers(w, {{'C', "crashed (signal 11)"},
+                     {'x', ""},
+                     {'H', "did not finish in 1 s", 1},
+                     {'M', "needed more than 64 MiB"},
+                     {'x', ""}});
   EXPECT_GE(w.children(), 4);  // one per failure, one for the file after it
 }
 
@@ -96,9 +106,7 @@ TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
 // child, whose memory did not grow, serves the next file.
 TEST(TrialWorker, AnAllocationTheChildMayNotMakeRefusesTheFile) {
   TrialWorker w(&parse);
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('A'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  expect_answers(w, {{'x', ""}, {'A', "needed more than 64 MiB"}, {'x', ""}});
   EXPECT_EQ(w.children(), 1);
 }
 
@@ -106,13 +114,10 @@ TEST(TrialWorker, AFailureFromAnEarlierFileIsNotBlamedOnTheFile) {
   TrialWorker w(&parse);
   // The third call in one child crashes whatever the file: tried again in a fresh child, where
   // it is the first call, the file passes.
-  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('S'), "f", 64 * kMiB, 5), "");
+  expect_answers(w, {{'S', ""}, {'S', ""}, {'S', ""}});
   EXPECT_EQ(w.children(), 2);
   // A file that crashes a fresh child too is reported.
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+  expect_answers(w, {{'x', ""}, {'C', "crashed (signal 11)"}});
 }
 
 // With a zygote, children are forked from it (their parent is not this process), and what
@@ -120,34 +125,30 @@ TEST(TrialWorker, AFailureFromAnEarlierFileIsNotBlamedOnTheFile) {
 TEST(TrialWorker, AZygoteForksTheChildrenAndPassesOnWhatBecameOfThem) {
   {
     TrialWorker without(&parse);
-    EXPECT_EQ(without.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+    expect_answers(without, {{'P', "crashed (signal 11)"}});
   }
   use_trial_zygote();
   {
     TrialWorker w(&parse);
-    EXPECT_EQ(w.run(file('P'), "f", 64 * kMiB, 5), "");
-    EXPECT_EQ(w.run(file('T'), "f", 64 * kMiB, 5), "");
+    expect_answers(w, {{'P', ""}, {'T', ""}});
     EXPECT_EQ(w.children(), 1);
-    EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5), "crashed (signal 11)");
-    EXPECT_EQ(w.run(file('H'), "f", 64 * kMiB, 1), "did not finish in 1 s");
-    EXPECT_EQ(w.run(file('M'), "f", 64 * kMiB, 5), "needed more than 64 MiB");
-    EXPECT_EQ(w.run(file('P'), "f", 64 * kMiB, 5), "");
+    expect_answers(w, {{'C', "crashed (signal 11)"},
+                       {'H', "did not finish in 1 s", 1},
+                       {'M', "needed more than 64 MiB"},
+                       {'P', ""}});
     EXPECT_GE(w.children(), 4);
   }
   stop_trial_zygote();
   // Once it is gone, children are forked from this process again.
   TrialWorker after(&parse);
-  EXPECT_EQ(after.run(file('P'), "f", 64 * kMiB, 5), "crashed (signal 11)");
+  expect_answers(after, {{'P', "crashed (signal 11)"}});
 }
 
 // A child runs no program and makes no process, but may start threads: a sanitizer's report
 // there had started its symbolizer.
 TEST(TrialWorker, AChildCannotStartAProgramOrAProcess) {
   TrialWorker w(&parse);
-  EXPECT_EQ(w.run(file('E'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('F'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('W'), "f", 64 * kMiB, 5), "");
-  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5), "");
+  expect_answers(w, {{'E', ""}, {'F', ""}, {'W', ""}, {'x', ""}});
   EXPECT_EQ(w.children(), 1);
 }
 
