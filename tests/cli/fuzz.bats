@@ -57,3 +57,26 @@ setup_file() {
   [ "$status" -eq 2 ]
   [[ "$output" == *"no corpus for no-such-target"* ]]
 }
+
+@test "fuzz: a run that passes leaves alone what another run found meanwhile" {
+  # Campaigns run side by side. A passing run used to delete every file that appeared in crashes/
+  # while it ran (meant for its own trial children's), and with it another run's finding.
+  mkdir -p "$BATS_TEST_TMPDIR/logs"
+  planted="$FUZZ_BUILD/crashes/ply-crash-planted-$$"
+  rm -f "$planted"
+  "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 4 anime 2>"$BATS_TEST_TMPDIR/run.err" &
+  runner=$!
+  # The fuzzer has started once its log of this run exists.
+  for _ in $(seq 1 600); do
+    compgen -G "$FUZZ_BUILD/logs/anime.$runner.log" >/dev/null && break
+    sleep 0.1
+  done
+  compgen -G "$FUZZ_BUILD/logs/anime.$runner.log" >/dev/null
+  echo found >"$planted"
+  wait "$runner"
+  cat "$BATS_TEST_TMPDIR/run.err"
+  [ -f "$planted" ]
+  rm -f "$planted"
+  # A run's own folder for what it writes is gone when it ends.
+  [ -z "$(find "$FUZZ_BUILD/crashes" -name '.run-anime-*')" ]
+}

@@ -43,8 +43,12 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
   log=$build/logs/$t.$$.log  # renamed to $t.log when done (runs in parallel do not mix)
+  # What this run writes goes to a folder of its own, moved to BUILD/crashes/ as <target>-* when
+  # the run fails: a run that passed, and what it wrote, cannot touch another run's findings.
+  found=$build/crashes/.run-$t-$$
+  rm -rf "$found" && mkdir -p "$found"
   flags=(-timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 -print_final_stats=1 -max_len=65536
-         -artifact_prefix="$build/crashes/$t-")
+         -artifact_prefix="$found/")
   # Targets that reach HDF5 or OpenVDB: their libraries leak on their own error paths (suppressed
   # in lsan.supp), and a leak check after every such input (symbolising it to match the
   # suppressions) costs more than the input. Leaks are then checked once, when the run ends.
@@ -63,7 +67,6 @@ for t in "${targets[@]}"; do
     flags+=(-max_total_time="$seconds")
     [ "${FUZZ_JOBS:-1}" -gt 1 ] && flags+=(-fork="$FUZZ_JOBS" -ignore_crashes=0)
   fi
-  before=$(ls "$build/crashes")
   rc=0
   # LD_BIND_NOW and a small quarantine make the readers' trial-parse child cheaper to fork
   # (it then resolves no symbols and copies fewer page tables): about 1.5x the executions.
@@ -81,9 +84,12 @@ for t in "${targets[@]}"; do
   [ "$rc" = 0 ] || { result=failed; failed+=("$t"); }
   # Inputs written during a run that passed come from the readers' trial-parse children (a
   # damaged file crashing a child is the reader working): not findings.
-  if [ "$rc" = 0 ]; then
-    comm -13 <(echo "$before") <(ls "$build/crashes") | while read -r f; do rm -f "$build/crashes/$f"; done
+  if [ "$rc" != 0 ]; then
+    for f in "$found"/*; do
+      if [ -e "$f" ]; then mv -f "$f" "$build/crashes/$t-$(basename "$f")"; fi
+    done
   fi
+  rm -rf "$found"
   printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-0}" "${rate:-0}" "$result" >>"$history"
   printf 'fuzz-%-15s %8s executions %7s/s  %s\n' "$t" "${execs:-0}" "${rate:-0}" "$result" >&2
   [ "$rc" = 0 ] || grep -a -m 3 -E 'ERROR|SUMMARY|reader |message ' "$log" >&2 || true
