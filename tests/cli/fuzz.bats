@@ -80,3 +80,21 @@ setup_file() {
   # A run's own folder for what it writes is gone when it ends.
   [ -z "$(find "$FUZZ_BUILD/crashes" -name '.run-anime-*')" ]
 }
+
+@test "fuzz: a run longer than FUZZ_CHUNK_S is several libFuzzer runs, and the summary adds them up" {
+  # (The .vdb target's process grows with every input OpenVDB throws on, past -rss_limit_mb in
+  # one long run.)
+  history="$FUZZ_BUILD/fuzz-history.tsv"
+  before=$(wc -l <"$history")
+  run env FUZZ_CHUNK_S=2 "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 5 anime
+  echo "$output"
+  [ "$status" -eq 0 ]
+  # (Another target's campaign may add its lines meanwhile.)
+  tail -n +$((before + 1)) "$history" | grep -P '^anime\t' >"$BATS_TEST_TMPDIR/new.tsv"
+  cat "$BATS_TEST_TMPDIR/new.tsv"
+  [ "$(cut -f1,2,5 "$BATS_TEST_TMPDIR/new.tsv" | tr '\t\n' ' ;')" = "anime 2 ok;anime 2 ok;anime 1 ok;" ]
+  sum=$(awk -F'\t' '{s += $3} END {print s}' "$BATS_TEST_TMPDIR/new.tsv")
+  line=$(grep '^fuzz-anime ' <<<"$output")
+  [ "$(awk '{print $2}' <<<"$line")" = "$sum" ]
+  [ "$sum" -gt 0 ]
+}

@@ -8,7 +8,8 @@
 # input in BUILD/crashes/ and makes the script exit 1: fix the reader, then add the input to
 # tests/fuzz/corpus/<target>/ as a regression case (named regress-*).
 # FUZZ_JOBS=N runs N workers per target (libFuzzer -fork), FUZZ_FLAGS adds libFuzzer flags,
-# FUZZ_CORPUS replaces tests/fuzz/corpus (the seeds' root).
+# FUZZ_CORPUS replaces tests/fuzz/corpus (the seeds' root), FUZZ_CHUNK_S (300) is the longest one
+# libFuzzer process runs (a longer run is several, each a line of the history).
 set -euo pipefail
 build=$1 seconds=$2
 shift 2
@@ -61,27 +62,42 @@ for t in "${targets[@]}"; do
     *) flags+=(-detect_leaks=0)
        [ -n "${ASAN_OPTIONS:-}" ] || asan=detect_leaks=1:allocator_may_return_null=1:max_allocation_size_mb=160:quarantine_size_mb=16 ;;
   esac
-  if [ "$seconds" = 0 ]; then
-    flags+=(-runs=0)
-  else
-    flags+=(-max_total_time="$seconds")
-    [ "${FUZZ_JOBS:-1}" -gt 1 ] && flags+=(-fork="$FUZZ_JOBS" -ignore_crashes=0)
-  fi
-  rc=0
-  # LD_BIND_NOW and a small quarantine make the readers' trial-parse child cheaper to fork
-  # (it then resolves no symbols and copies fewer page tables): about 1.5x the executions.
-  LD_BIND_NOW=1 ASAN_OPTIONS=$asan \
-    LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
-    ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \
-    "$build/bin/fuzz-$t" "${flags[@]}" ${FUZZ_FLAGS:-} "$work" "$seeds" >"$log" 2>&1 || rc=$?
-  execs=$( (grep -ao 'stat::number_of_executed_units: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
-  rate=$( (grep -ao 'stat::average_exec_per_sec: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
-  if [ -z "$execs" ]; then  # -fork prints no final stats: the last status line has the counts
-    execs=$( (grep -ao '^#[0-9]*' "$log" || true) | tail -1 | tr -d '#')
-    rate=$(( ${execs:-0} / (seconds > 0 ? seconds : 1) ))
-  fi
-  result=ok
-  [ "$rc" = 0 ] || { result=failed; failed+=("$t"); }
+  # One libFuzzer process runs at most FUZZ_CHUNK_S seconds (300); a longer run is several in a
+  # row on the same corpus. The .vdb target's process grows by about 1.5 KB an input (OpenVDB
+  # leaks what it allocated when it throws; suppressed in lsan.supp), which at 2,000 inputs a
+  # second passed -rss_limit_mb in about 15 minutes.
+  chunk_s=${FUZZ_CHUNK_S:-300}
+  left=$seconds total=0 rc=0
+  while :; do
+    chunk=$left
+    [ "$chunk" -le "$chunk_s" ] || chunk=$chunk_s
+    run_flags=("${flags[@]}")
+    if [ "$seconds" = 0 ]; then
+      run_flags+=(-runs=0)
+    else
+      run_flags+=(-max_total_time="$chunk")
+      [ "${FUZZ_JOBS:-1}" -gt 1 ] && run_flags+=(-fork="$FUZZ_JOBS" -ignore_crashes=0)
+    fi
+    # LD_BIND_NOW and a small quarantine make the readers' trial-parse child cheaper to fork
+    # (it then resolves no symbols and copies fewer page tables): about 1.5x the executions.
+    LD_BIND_NOW=1 ASAN_OPTIONS=$asan \
+      LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$src/lsan.supp:print_suppressions=0} \
+      ASAN_SYMBOLIZER_PATH=${ASAN_SYMBOLIZER_PATH:-$(command -v llvm-symbolizer-15 || command -v llvm-symbolizer || true)} \
+      "$build/bin/fuzz-$t" "${run_flags[@]}" ${FUZZ_FLAGS:-} "$work" "$seeds" >"$log" 2>&1 || rc=$?
+    execs=$( (grep -ao 'stat::number_of_executed_units: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
+    rate=$( (grep -ao 'stat::average_exec_per_sec: *[0-9]*' "$log" || true) | grep -o '[0-9]*$' | tail -1 || true)
+    if [ -z "$execs" ]; then  # -fork prints no final stats: the last status line has the counts
+      execs=$( (grep -ao '^#[0-9]*' "$log" || true) | tail -1 | tr -d '#')
+      rate=$(( ${execs:-0} / (chunk > 0 ? chunk : 1) ))
+    fi
+    result=ok
+    [ "$rc" = 0 ] || result=failed
+    printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$chunk" "${execs:-0}" "${rate:-0}" "$result" >>"$history"
+    total=$((total + ${execs:-0}))
+    left=$((left - chunk))
+    [ "$rc" = 0 ] && [ "$left" -gt 0 ] || break
+  done
+  [ "$rc" = 0 ] || failed+=("$t")
   # Inputs written during a run that passed come from the readers' trial-parse children (a
   # damaged file crashing a child is the reader working): not findings.
   if [ "$rc" != 0 ]; then
@@ -90,8 +106,8 @@ for t in "${targets[@]}"; do
     done
   fi
   rm -rf "$found"
-  printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$seconds" "${execs:-0}" "${rate:-0}" "$result" >>"$history"
-  printf 'fuzz-%-15s %8s executions %7s/s  %s\n' "$t" "${execs:-0}" "${rate:-0}" "$result" >&2
+  [ "$seconds" = 0 ] || rate=$((total / seconds))
+  printf 'fuzz-%-15s %8s executions %7s/s  %s\n' "$t" "$total" "${rate:-0}" "$result" >&2
   [ "$rc" = 0 ] || grep -a -m 3 -E 'ERROR|SUMMARY|reader |message ' "$log" >&2 || true
   mv -f "$log" "$build/logs/$t.log"
 done
