@@ -139,9 +139,9 @@ void forbid_fork() {
   });
 }
 
-// In a new child: stderr to /dev/null, no program started (forbid_exec), and a crash or the child's own alarm is the answer the
-// parent waits for: no handler (a sanitizer's, a fuzzer's: libFuzzer handles SIGALRM) reports
-// it, and no core file is written.
+// In a new child: stderr to /dev/null, no program started (forbid_exec), and a crash or the
+// child's own alarm is the answer the parent waits for: no handler (a sanitizer's, a fuzzer's:
+// libFuzzer handles SIGALRM) reports it, and no core file is written.
 void become_trial_child() {
   if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2);
   for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGPIPE, SIGALRM}) signal(sig, SIG_DFL);
