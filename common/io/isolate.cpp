@@ -305,6 +305,18 @@ Zygote& zygote() {
   return z;
 }
 
+// Lets the zygote go (it leaves when its socket closes) and reaps it; trials fork from the
+// program from then on. The caller holds its mutex.
+void end_zygote(Zygote& z) {
+  z.wanted = false;
+  if (z.fd < 0) return;
+  close(z.fd);
+  z.fd = -1;
+  while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
+  }
+  z.pid = -1;
+}
+
 bool send_fd(int socket, int64_t pid, int fd) {
   char control[CMSG_SPACE(sizeof(int))] = {};
   iovec io{&pid, sizeof pid};
@@ -384,14 +396,7 @@ pid_t zygote_spawn(TrialWorker::Parse parse, int& fd) {
   }
   const ZygoteRequest q{'F', int64_t(reinterpret_cast<intptr_t>(parse))};
   const int64_t pid = send_all(z.fd, &q, sizeof q) ? recv_fd(z.fd, fd) : -2;
-  if (pid == -2) {
-    close(z.fd);
-    z.fd = -1;
-    while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
-    }
-    z.pid = -1;
-    z.wanted = false;
-  }
+  if (pid == -2) end_zygote(z);
   return pid_t(pid < 0 ? -1 : pid);
 }
 
@@ -416,13 +421,7 @@ void use_trial_zygote() {
 void stop_trial_zygote() {
   Zygote& z = zygote();
   std::lock_guard<std::mutex> lock(z.mutex);
-  z.wanted = false;
-  if (z.fd < 0) return;
-  close(z.fd);  // it leaves when its socket closes
-  z.fd = -1;
-  while (waitpid(z.pid, nullptr, 0) < 0 && errno == EINTR) {
-  }
-  z.pid = -1;
+  end_zygote(z);
 }
 
 TrialWorker::TrialWorker(Parse parse) : parse_(parse) {}
