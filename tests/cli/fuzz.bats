@@ -53,9 +53,12 @@ setup_file() {
   kept=("$FUZZ_BUILD"/crashes/anime-crash-*)
   [ "$(cat "${kept[0]}")" = CRASH ]
   rm -f "$FUZZ_BUILD"/crashes/anime-crash-*
+  rm -rf "$FUZZ_BUILD/corpus/no-such-target"
   run "$DNF_ROOT/tests/fuzz/run-fuzz.sh" "$FUZZ_BUILD" 0 no-such-target
   [ "$status" -eq 2 ]
   [[ "$output" == *"no corpus for no-such-target"* ]]
+  # A usage error leaves nothing behind (it used to make the target's corpus folder first).
+  [ ! -e "$FUZZ_BUILD/corpus/no-such-target" ]
 }
 
 @test "fuzz: a run that passes leaves alone what another run found meanwhile" {

@@ -17,6 +17,15 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 src=$root/tests/fuzz
 cxx=${FUZZ_CXX:-clang++-15} cc=${FUZZ_CC:-clang-15}
 command -v "$cxx" >/dev/null || { echo "run-fuzz: $cxx not found (make deps installs clang-15 and libfuzzer-15-dev)" >&2; exit 2; }
+targets=("$@")
+if [ ${#targets[@]} = 0 ]; then
+  for t in "$src"/targets/*.cpp; do targets+=("$(basename "$t" .cpp)"); done
+fi
+# An unknown target is a usage error, found before anything is built or made.
+for t in "${targets[@]}"; do
+  seeds=${FUZZ_CORPUS:-$src/corpus}/$t
+  [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
+done
 # Campaigns started side by side share the build: one configures and builds while the others
 # wait (a target started while another run relinks it fails with "Text file busy").
 mkdir -p "$build"
@@ -30,10 +39,6 @@ mkdir -p "$build"
   cmake --build "$build" -j "${JOBS:-$(nproc)}" >"$build/build.log" 2>&1 || { tail -n 40 "$build/build.log" >&2; exit 1; }
 ) 9>"$build/.build-lock" || exit 1
 
-targets=("$@")
-if [ ${#targets[@]} = 0 ]; then
-  for t in "$src"/targets/*.cpp; do targets+=("$(basename "$t" .cpp)"); done
-fi
 mkdir -p "$build/crashes" "$build/logs"
 history=$build/fuzz-history.tsv
 [ -f "$history" ] || printf 'target\tseconds\texecutions\texec_per_s\tresult\n' >"$history"
@@ -42,7 +47,6 @@ for t in "${targets[@]}"; do
   seeds=${FUZZ_CORPUS:-$src/corpus}/$t
   work=$build/corpus/$t
   mkdir -p "$work"
-  [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
   log=$build/logs/$t.$$.log  # renamed to $t.log when done (runs in parallel do not mix)
   # What this run writes goes to a folder of its own, moved to BUILD/crashes/ as <target>-* when
   # the run fails: a run that passed, and what it wrote, cannot touch another run's findings.
