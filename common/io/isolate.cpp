@@ -1,12 +1,14 @@
 // Isolated trial parses (see isolate.hpp).
 #include "common/io/isolate.hpp"
 
+#include <fcntl.h>
 #include <linux/audit.h>
 #include <linux/filter.h>
 #include <linux/seccomp.h>
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -28,6 +30,8 @@
 // Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
 // child clears it so a fuzzer does not record the child's crash as its own.
 extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+// Where their reports go (a file descriptor, passed as a pointer).
+extern "C" void __sanitizer_set_report_fd(void* fd) __attribute__((weak));
 // Their allocation hooks: how a sanitized child counts what it allocates (RLIMIT_AS cannot bound
 // it there, and the resident set grows only as fast as the pages are touched).
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, size_t),
@@ -52,6 +56,7 @@ constexpr bool kSanitized = false;
 #endif
 constexpr int kOutOfMemoryExit = 97;
 constexpr int kBlockTooLargeExit = 98;
+constexpr int kSanitizerErrorExit = 96;
 
 // /proc/self/statm: the address-space size and the resident set, in bytes.
 struct Statm {
@@ -139,13 +144,46 @@ void forbid_fork() {
   });
 }
 
+// A sanitized trial child's sanitizer reports go to a memory file (g_report_memory), emptied at
+// each call, and g_report_stderr is the program's stderr. A report of an allocation larger than
+// the sanitizer allows is a damaged file's (a size read from it): the child ends as before, and
+// the file is refused. Any other report (a memory error, undefined behaviour) is a bug in code
+// that runs in the child, which a refused file would hide from a fuzzer: the report goes to the
+// program's stderr, and the child's exit status (kSanitizerErrorExit) ends the program.
+int g_report_memory = -1;
+int g_report_stderr = -1;
+void on_sanitizer_death() {
+  static char text[1 << 16];
+  const off_t size = lseek(g_report_memory, 0, SEEK_END);
+  const off_t from = size > off_t(sizeof text - 1) ? size - off_t(sizeof text - 1) : 0;  // the end has the summary
+  const ssize_t n = size > 0 ? pread(g_report_memory, text, sizeof text - 1, from) : 0;
+  text[n > 0 ? n : 0] = '\0';
+  for (const char* kind : {"SUMMARY: AddressSanitizer: out-of-memory", "SUMMARY: AddressSanitizer: allocation-size-too-big",
+                           "SUMMARY: AddressSanitizer: calloc-overflow"})
+    if (std::strstr(text, kind)) return;
+  if (g_report_stderr >= 0 && n > 0 && write(g_report_stderr, text, size_t(n)) < 0) {
+  }
+  _exit(kSanitizerErrorExit);
+}
+void clear_report() {
+  if (g_report_memory < 0) return;
+  if (ftruncate(g_report_memory, 0) == 0) lseek(g_report_memory, 0, SEEK_SET);
+}
+
 // In a new child: stderr to /dev/null, no program started (forbid_exec), and a crash or the
 // child's own alarm is the answer the parent waits for: no handler (a sanitizer's, a fuzzer's:
-// libFuzzer handles SIGALRM) reports it, and no core file is written.
+// libFuzzer handles SIGALRM) reports it, and no core file is written. Sanitizer reports as above
+// (a zygote's child keeps the program's stderr it inherited).
 void become_trial_child() {
+  if (kSanitized && __sanitizer_set_report_fd && __sanitizer_set_death_callback) {
+    if (g_report_stderr < 0) g_report_stderr = fcntl(2, F_DUPFD_CLOEXEC, 3);
+    if (g_report_memory >= 0) close(g_report_memory);
+    g_report_memory = memfd_create("trial-sanitizer-report", MFD_CLOEXEC);
+    if (g_report_memory >= 0) __sanitizer_set_report_fd(reinterpret_cast<void*>(intptr_t(g_report_memory)));
+  }
   if (FILE* null = std::fopen("/dev/null", "w")) dup2(fileno(null), 2);
   for (int sig : {SIGSEGV, SIGBUS, SIGILL, SIGFPE, SIGABRT, SIGPIPE, SIGALRM}) signal(sig, SIG_DFL);
-  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(nullptr);
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(g_report_memory >= 0 ? on_sanitizer_death : nullptr);
   const rlimit no_core{0, 0};
   setrlimit(RLIMIT_CORE, &no_core);
   forbid_exec();
@@ -241,6 +279,7 @@ constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
       g_allocation_limit = g_allocated.load() + int64_t(q.extra_memory);
       g_block_limit = q.largest_block;
     }
+    clear_report();
     alarm(static_cast<unsigned>(q.seconds));
     // An allocation the child could not make (its address-space limit, or a sanitizer's largest
     // allocation) is one the parent would try too, without a limit: the file's answer, and the
@@ -482,6 +521,13 @@ std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& 
     }
     if (ready == 0) kill(pid_, SIGKILL);
     const int status = reap();
+    if (kSanitized && WIFEXITED(status) && WEXITSTATUS(status) == kSanitizerErrorExit) {
+      std::fprintf(stderr,
+                   "trial parse of %s: the sanitizer reported an error in the trial process (above): a bug in code "
+                   "that runs there, not a damaged file\n",
+                   where.c_str());
+      std::abort();
+    }
     const std::string what = ready == 0 ? "did not finish in " + std::to_string(seconds) + " s"
                                         : describe(status, extra_memory_bytes, largest_block, seconds);
     // A crash or an odd exit in a child that had served earlier calls may come from what it kept

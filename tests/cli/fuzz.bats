@@ -101,3 +101,33 @@ setup_file() {
   [ "$(awk '{print $2}' <<<"$line")" = "$sum" ]
   [ "$sum" -gt 0 ]
 }
+
+@test "fuzz: a sanitizer error in a trial-read child is a finding, a damaged file's crash or size is an answer" {
+  # The trial children's stderr goes to /dev/null, and a file whose trial fails is refused: a
+  # memory error or undefined behaviour in code that runs in the child used to read as a refused
+  # file ("failed (exit 1)"), hidden from the fuzzer.
+  for zygote in "" 1; do
+    for kind in overflow signed; do
+      run env DNF_FUZZ_NO_ZYGOTE=$zygote "$FUZZ_BUILD/bin/trial-selftest" $kind
+      echo "$kind (no zygote: ${zygote:-no}): $output"
+      [ "$status" -eq 134 ]
+      [[ "$output" == *"not a damaged file"* ]]
+    done
+    run env DNF_FUZZ_NO_ZYGOTE=$zygote "$FUZZ_BUILD/bin/trial-selftest" overflow
+    [[ "$output" == *"ERROR: AddressSanitizer: heap-buffer-overflow"* ]]
+    run env DNF_FUZZ_NO_ZYGOTE=$zygote "$FUZZ_BUILD/bin/trial-selftest" signed
+    [[ "$output" == *"runtime error: signed integer overflow"* ]]
+    # The damaged file's own answers, under the options the HDF5 and .vdb targets run with.
+    for options in "" "allocator_may_return_null=1:max_allocation_size_mb=160"; do
+      run env DNF_FUZZ_NO_ZYGOTE=$zygote ASAN_OPTIONS=$options "$FUZZ_BUILD/bin/trial-selftest" huge
+      [ "$status" -eq 0 ]
+      [ "$output" = "answer: failed (exit 1)" ]
+    done
+    run env DNF_FUZZ_NO_ZYGOTE=$zygote "$FUZZ_BUILD/bin/trial-selftest" crash
+    [ "$status" -eq 0 ]
+    [ "$output" = "answer: crashed (signal 11)" ]
+    run env DNF_FUZZ_NO_ZYGOTE=$zygote "$FUZZ_BUILD/bin/trial-selftest" fine
+    [ "$status" -eq 0 ]
+    [ "$output" = "answer: (none)" ]
+  done
+}

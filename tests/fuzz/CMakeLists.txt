@@ -56,3 +56,8 @@ foreach(t ${targets})
   target_link_libraries(fuzz-${name} PRIVATE dnf_fuzz_readers)
   target_link_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# Not a fuzz target: a check (tests/cli/fuzz.bats) that a sanitizer error in a trial-read child
+# ends the program, where the answer for a damaged file would hide it from a fuzzer.
+add_executable(trial-selftest trial_selftest.cpp)
+target_link_libraries(trial-selftest PRIVATE dnf_fuzz_readers)
