@@ -28,7 +28,8 @@
 #include <vector>
 
 // Sanitizer runtimes (the fuzz build) call a death callback when they report an error; the
-// child clears it so a fuzzer does not record the child's crash as its own.
+// child replaces the fuzzer's (on_sanitizer_death), so a fuzzer does not record the child's
+// crash as its own.
 extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
 // Where their reports go (a file descriptor, passed as a pointer).
 extern "C" void __sanitizer_set_report_fd(void* fd) __attribute__((weak));

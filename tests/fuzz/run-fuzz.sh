@@ -22,8 +22,9 @@ if [ ${#targets[@]} = 0 ]; then
   for t in "$src"/targets/*.cpp; do targets+=("$(basename "$t" .cpp)"); done
 fi
 # An unknown target is a usage error, found before anything is built or made.
+corpus=${FUZZ_CORPUS:-$src/corpus}
 for t in "${targets[@]}"; do
-  seeds=${FUZZ_CORPUS:-$src/corpus}/$t
+  seeds=$corpus/$t
   [ -d "$seeds" ] || { echo "run-fuzz: no corpus for $t ($seeds)" >&2; exit 2; }
 done
 # Campaigns started side by side share the build: one configures and builds while the others
@@ -44,7 +45,7 @@ history=$build/fuzz-history.tsv
 [ -f "$history" ] || printf 'target\tseconds\texecutions\texec_per_s\tresult\n' >"$history"
 failed=()
 for t in "${targets[@]}"; do
-  seeds=${FUZZ_CORPUS:-$src/corpus}/$t
+  seeds=$corpus/$t
   work=$build/corpus/$t
   mkdir -p "$work"
   log=$build/logs/$t.$$.log  # renamed to $t.log when done (runs in parallel do not mix)
