@@ -257,6 +257,8 @@ bool count_allocations() {
          __sanitizer_install_malloc_and_free_hooks(count_malloc, count_free) != 0;
 }
 constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
+// The most of a thrown exception's message a child passes back.
+constexpr size_t kThrownMessageBytes = 4096;
 // A trial child: answers the requests that come down `fd` until the parent closes it.
 [[noreturn]] void serve(TrialWorker::Parse parse, int fd) {
   const uint64_t start = statm().resident;
@@ -285,22 +287,33 @@ constexpr uint64_t kRecycleBytes = uint64_t(512) << 20;
     // An allocation the child could not make (its address-space limit, or a sanitizer's largest
     // allocation) is one the parent would try too, without a limit: the file's answer, and the
     // child, whose memory did not grow, serves on.
-    bool refused = false;
+    bool refused = false, threw = false;
+    std::string thrown;
     try {
       parse(bytes, where);
     } catch (const std::bad_alloc&) {
       refused = true;
+    } catch (const std::exception& e) {
+      threw = true;
+      thrown = e.what();
     } catch (...) {
+      threw = true;
     }
     alarm(0);
     g_allocation_limit = std::numeric_limits<int64_t>::max();
     g_block_limit = std::numeric_limits<uint64_t>::max();
     g_resident_limit = std::numeric_limits<uint64_t>::max();
     std::vector<char>().swap(bytes);
-    // K: fine; M: an allocation was refused; R, N: the same, and leaving (it grew too much).
+    // K: fine; M: an allocation was refused; T: the parse threw, its message follows (length,
+    // then the bytes); R, N, U: the same, and leaving (it grew too much).
     const bool leave = statm().resident > start + kRecycleBytes;
-    const char answer = refused ? (leave ? 'N' : 'M') : (leave ? 'R' : 'K');
-    if (!send_all(fd, &answer, 1) || leave) _exit(0);
+    const char answer = refused ? (leave ? 'N' : 'M') : threw ? (leave ? 'U' : 'T') : (leave ? 'R' : 'K');
+    if (!send_all(fd, &answer, 1)) _exit(0);
+    if (threw) {
+      const uint32_t n = static_cast<uint32_t>(std::min<size_t>(thrown.size(), kThrownMessageBytes));
+      if (!send_all(fd, &n, sizeof n) || !send_all(fd, thrown.data(), n)) _exit(0);
+    }
+    if (leave) _exit(0);
   }
 }
 
@@ -497,7 +510,8 @@ int TrialWorker::reap() {
 }
 
 std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes,
-                             int seconds, uint64_t largest_block) {
+                             int seconds, uint64_t largest_block, std::optional<std::string>* thrown) {
+  if (thrown) thrown->reset();
   if (seconds < 1) seconds = 1;
   std::lock_guard<std::mutex> lock(mutex_);
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -517,7 +531,18 @@ std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& 
     char answer = 0;
     if (ready > 0 && recv_all(fd_, &answer, 1)) {
       ++served_;
-      if (answer == 'R' || answer == 'N') reap();
+      if (answer == 'T' || answer == 'U') {
+        uint32_t n = 0;
+        std::string message;
+        const bool got = recv_all(fd_, &n, sizeof n) && n <= kThrownMessageBytes &&
+                         (message.resize(n), recv_all(fd_, message.data(), n));
+        if (!got) {
+          reap();  // gone before its message: the caller's own parse reports the error
+          return "";
+        }
+        if (thrown) *thrown = std::move(message);
+      }
+      if (answer == 'R' || answer == 'N' || answer == 'U') reap();
       return answer == 'M' || answer == 'N' ? needed_more(extra_memory_bytes) : "";
     }
     if (ready == 0) kill(pid_, SIGKILL);

@@ -6,6 +6,7 @@
 #pragma once
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,13 +38,17 @@ class TrialWorker {
   // `extra_memory_bytes` and run `seconds`. Returns "" when the parse returned or threw (the
   // caller's own parse reports the error), else what went wrong: "crashed (signal 11)", "did not
   // finish in N s", "needed more than N MiB". Returns "" without a trial where no process can be
-  // forked.
+  // forked. Where the parse threw (anything but std::bad_alloc), `*thrown`, when given, gets the
+  // exception's what() (empty for one that is no std::exception; at most 4 KiB), so that the
+  // caller can report it without parsing the file itself; it holds no value otherwise. (A parse that
+  // throws can leave what it built unfreed in the library: OpenVDB's did, about 270 KB an input
+  // in the .vdb fuzz target, until the fuzzer ran out of memory.)
   // Where a sanitizer counts the child's allocations, a single block larger than
   // `largest_block` ends it too ("allocated a block of more than N MiB"): for formats in which
   // nothing legitimately needs a block larger than the file, it stops a size read from damaged
   // bytes before the block is filled (a 50 MiB metadata string in a 26 KB .vdb).
   std::string run(const std::vector<char>& bytes, const std::string& where, uint64_t extra_memory_bytes, int seconds,
-                  uint64_t largest_block = UINT64_MAX);
+                  uint64_t largest_block = UINT64_MAX, std::optional<std::string>* thrown = nullptr);
   // Children forked so far (for tests).
   int children() const { return forks_; }
 

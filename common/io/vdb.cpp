@@ -1,17 +1,109 @@
 // OpenVDB level-set files (see vdb.hpp).
 #include "common/io/vdb.hpp"
 
+#include <blosc.h>
+#include <openvdb/io/Compression.h>
 #include <openvdb/io/Stream.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/checksum.hpp"
 #include "common/io/error.hpp"
 #include "common/io/isolate.hpp"
+
+// OpenVDB's readers of a compressed chunk, defined again here with the checks 10.0's lack. The
+// program's definitions take the place of the library's: libopenvdb calls these two through its
+// PLT (readelf -r shows their JUMP_SLOTs), so the dynamic linker binds its calls to the
+// executable's. A chunk starts with an int64: its compressed size, or minus its size when stored
+// as is. OpenVDB 10.0.1's bloscFromStream reads a stored chunk of the size the file gives into the
+// caller's buffer and compares the two sizes only afterwards, so a damaged size writes past a
+// node's value buffer (the fuzzer's heap-buffer-overflow, a write of 6,349 bytes into 52; later
+// OpenVDB releases check first). Its compressed branches allocate whatever size the file gives
+// and hand blosc a buffer whose header blosc trusts. Here every size is checked before a byte is
+// read: a stored chunk must be exactly the expected size, a compressed one no larger than its
+// compressor can produce for that size, and blosc's header must fit the chunk
+// (blosc_cbuffer_validate) and promise the expected size. The vdb unit test proves these are the
+// ones called.
+namespace openvdb {
+OPENVDB_USE_VERSION_NAMESPACE
+namespace OPENVDB_VERSION_NAME {
+namespace io {
+namespace {
+// The chunk's size word: > 0 compressed bytes follow, <= 0 minus the size of a stored chunk.
+// A stored chunk of the wrong size is refused before it is read.
+int64_t read_chunk_size(std::istream& is, size_t expected, const char* codec) {
+  int64_t n = 0;
+  is.read(reinterpret_cast<char*>(&n), 8);
+  if (!is.good() || is.gcount() != 8) OPENVDB_THROW(RuntimeError, "stream ends in the size of a " << codec << " chunk");
+  if (n <= 0 && (n == std::numeric_limits<int64_t>::min() || uint64_t(-n) != expected))
+    OPENVDB_THROW(RuntimeError, "a stored " << codec << " chunk of "
+                                            << (n == std::numeric_limits<int64_t>::min() ? 0 : -n) << " bytes where "
+                                            << expected << " are expected");
+  return n;
+}
+// Reads `n` bytes (the caller checked n against the bound) or throws.
+std::unique_ptr<char[]> read_chunk(std::istream& is, int64_t n, const char* codec) {
+  std::unique_ptr<char[]> buf(new char[size_t(n)]);
+  is.read(buf.get(), n);
+  if (is.gcount() != n) OPENVDB_THROW(RuntimeError, "stream ends inside a " << codec << " chunk");
+  return buf;
+}
+}  // namespace
+
+void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
+  const int64_t n = read_chunk_size(is, numBytes, "blosc");
+  if (n <= 0) {
+    if (data) is.read(data, -n);
+    else is.seekg(-n, std::ios_base::cur);
+    return;
+  }
+  // blosc never writes more than the data and its header (BLOSC_MAX_OVERHEAD).
+  if (uint64_t(n) > uint64_t(numBytes) + BLOSC_MAX_OVERHEAD)
+    OPENVDB_THROW(RuntimeError, "a blosc chunk of " << n << " bytes for " << numBytes << " bytes of values");
+  if (!data) {
+    is.seekg(n, std::ios_base::cur);
+    return;
+  }
+  const auto chunk = read_chunk(is, n, "blosc");
+  size_t promised = 0;
+  if (blosc_cbuffer_validate(chunk.get(), size_t(n), &promised) != 0 || promised != numBytes)
+    OPENVDB_THROW(RuntimeError, "a blosc chunk whose header does not fit its " << n << " bytes or the expected "
+                                                                                << numBytes);
+  if (blosc_decompress_ctx(chunk.get(), data, numBytes, 1) != int(numBytes))
+    OPENVDB_THROW(RuntimeError, "a blosc chunk that does not decompress to " << numBytes << " bytes");
+}
+
+void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
+  const int64_t n = read_chunk_size(is, numBytes, "zip");
+  if (n <= 0) {
+    if (data) is.read(data, -n);
+    else is.seekg(-n, std::ios_base::cur);
+    return;
+  }
+  // zipToStream stores a chunk that does not shrink, so a compressed one is smaller than its data.
+  if (uint64_t(n) > compressBound(uLong(numBytes)))
+    OPENVDB_THROW(RuntimeError, "a zip chunk of " << n << " bytes for " << numBytes << " bytes of values");
+  if (!data) {
+    is.seekg(n, std::ios_base::cur);
+    return;
+  }
+  const auto chunk = read_chunk(is, n, "zip");
+  uLongf out = uLongf(numBytes);
+  const int status =
+      uncompress(reinterpret_cast<Bytef*>(data), &out, reinterpret_cast<const Bytef*>(chunk.get()), uLong(n));
+  if (status != Z_OK || out != numBytes)
+    OPENVDB_THROW(RuntimeError, "a zip chunk that does not decompress to " << numBytes << " bytes");
+}
+}  // namespace io
+}  // namespace OPENVDB_VERSION_NAME
+}  // namespace openvdb
 
 namespace dnf::io {
 
@@ -207,9 +299,32 @@ namespace {
 // or this (a tree node's table: 32^3 entries); a larger one is a size read from damaged bytes.
 constexpr uint64_t kLargestBlock = uint64_t(4) << 20;
 
-// Trial parses of .vdb files without our checksum, one child for all of them.
+// What a parse_grids that threw says about the file; called in its catch block.
+std::string why_unreadable() {
+  try {
+    throw;
+  } catch (const std::ios_base::failure&) {
+    return "not a readable OpenVDB file (truncated or damaged: it reads past its end)";
+  } catch (const std::exception& e) {
+    return std::string("not a readable OpenVDB file: ") + e.what();
+  } catch (...) {
+    return "not a readable OpenVDB file";
+  }
+}
+
+// Trial parses of .vdb files, one child for all of them. A parse that throws there says why in
+// its message, so the program does not parse the file again (OpenVDB leaks the node it was
+// reading when it throws).
 TrialWorker& vdb_trials() {
-  static TrialWorker trials([](const std::vector<char>& bytes, const std::string&) { parse_grids(bytes); });
+  static TrialWorker trials([](const std::vector<char>& bytes, const std::string&) {
+    try {
+      parse_grids(bytes);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (...) {
+      throw std::runtime_error(why_unreadable());
+    }
+  });
   return trials;
 }
 }  // namespace
@@ -230,16 +345,16 @@ LevelSet parse_level_set(const std::vector<char>& bytes, const std::string& wher
   // 1.9 GB for a metadata name). OpenVDB checks nothing it reads, so every file gets the size
   // check and the trial parse; the checksum only names the damage.
   check_sizes(bytes, where);
+  std::optional<std::string> thrown;
   const std::string what = vdb_trials().run(bytes, where, trial_memory(bytes.size(), 64), trial_seconds(bytes.size()),
-                                            kLargestBlock + 2 * bytes.size());
+                                            kLargestBlock + 2 * bytes.size(), &thrown);
   if (!what.empty()) throw InputError("damaged OpenVDB file (reading it " + what + ")", where);
+  if (thrown) throw InputError(thrown->empty() ? "not a readable OpenVDB file" : *thrown, where);
   openvdb::GridPtrVecPtr grids;
   try {
     grids = parse_grids(bytes);
-  } catch (const std::ios_base::failure&) {
-    throw InputError("not a readable OpenVDB file (truncated or damaged: it reads past its end)", where);
-  } catch (const std::exception& e) {
-    throw InputError(std::string("not a readable OpenVDB file: ") + e.what(), where);
+  } catch (...) {
+    throw InputError(why_unreadable(), where);
   }
   LevelSet out;
   for (const auto& g : *grids) {

@@ -46,7 +46,7 @@ add_library(dnf_fuzz_readers STATIC ${reader_sources} ${format_sources} ${CMAKE_
 target_include_directories(dnf_fuzz_readers PUBLIC ${DNF_ROOT})
 target_compile_definitions(dnf_fuzz_readers PRIVATE DNF_VERSION="${DNF_VERSION}")
 target_link_libraries(dnf_fuzz_readers PUBLIC hdf5::hdf5 nlohmann_json::nlohmann_json CLI11::CLI11
-                      OpenVDB::openvdb TBB::tbb)
+                      OpenVDB::openvdb Blosc::blosc ZLIB::ZLIB TBB::tbb)
 
 # targets/<name>.cpp -> bin/fuzz-<name>
 file(GLOB targets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/targets/*.cpp)

@@ -10,10 +10,12 @@
 #include <random>
 #include <sstream>
 
+#include <blosc.h>
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetSphere.h>
+#include <zlib.h>
 
 #include "common/io/atomic_file.hpp"
 #include "common/io/checksum.hpp"
@@ -462,6 +464,104 @@ TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
   const uint32_t version = 0;
   std::memcpy(old.data() + 8, &version, 4);
   expect_invalid([&] { io::parse_level_set(old, "old.vdb"); }, "older than OpenVDB 3");
+}
+
+// A foreign stream (no dnf4d checksum) of the sphere with the given compression.
+static std::vector<char> foreign_vdb(openvdb::FloatGrid::Ptr grid, uint32_t compression) {
+  openvdb::GridPtrVec grids{grid};
+  std::ostringstream os(std::ios::binary);
+  openvdb::io::Stream stream(os);
+  stream.setCompression(compression);
+  stream.write(grids);
+  const std::string s = os.str();
+  return {s.begin(), s.end()};
+}
+
+TEST(LevelSet, ChunkSizesAreCheckedBeforeAChunkIsRead) {
+  // OpenVDB 10.0.1 read a stored blosc chunk of the file's size into a node's buffer and compared
+  // the sizes afterwards (the fuzzer's heap-buffer-overflow); vdb.cpp's chunk readers replace the
+  // library's and check first. Both codecs still read every value back.
+  auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.5f, openvdb::Vec3f(0.f), 0.05f, 3.f);
+  using openvdb::io::COMPRESS_ACTIVE_MASK;
+  for (uint32_t c : std::initializer_list<uint32_t>{openvdb::io::COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK,
+                                                   openvdb::io::COMPRESS_ZIP | COMPRESS_ACTIVE_MASK,
+                                                   openvdb::io::COMPRESS_BLOSC, openvdb::io::COMPRESS_ZIP}) {
+    const io::LevelSet back = io::parse_level_set(foreign_vdb(grid, c), "codec.vdb");
+    auto acc = back.grid->getConstAccessor();
+    size_t checked = 0;
+    for (auto it = grid->cbeginValueAll(); it; ++it, ++checked)
+      ASSERT_EQ(acc.getValue(it.getCoord()), *it) << "compression " << c;
+    EXPECT_GT(checked, 1000u);
+  }
+  // Blosc: each chunk is its compressed size, then a blosc header that says so.
+  const auto blosc = foreign_vdb(grid, openvdb::io::COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK);
+  size_t at = 0, values = 0;
+  int64_t n = 0;
+  for (size_t p = 57; p + 8 + 16 < blosc.size() && !values; ++p) {
+    std::memcpy(&n, blosc.data() + p, 8);
+    size_t nb = 0;
+    if (n >= 16 && n < int64_t(blosc.size() - p - 8) &&
+        blosc_cbuffer_validate(blosc.data() + p + 8, size_t(n), &nb) == 0 && nb > 0 && nb % 4 == 0)
+      at = p, values = nb;
+  }
+  ASSERT_GT(values, 0u) << "no blosc chunk found";
+  const auto with_size = [&](const std::vector<char>& b, size_t p, int64_t size) {
+    auto out = b;
+    std::memcpy(out.data() + p, &size, 8);
+    return out;
+  };
+  // A stored chunk claiming more than the node's buffer holds (here 6,349 bytes more, as the
+  // fuzzer's file did): refused before a byte is read.
+  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, -int64_t(values) - 6349), "stored.vdb"); },
+                 "a stored blosc chunk of " + std::to_string(values + 6349) + " bytes where " + std::to_string(values) +
+                     " are expected");
+  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, std::numeric_limits<int64_t>::min()), "min.vdb"); },
+                 "a stored blosc chunk of 0 bytes");
+  // A compressed chunk larger than blosc can make for the values, and one whose header claims
+  // more bytes than the chunk has.
+  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, int64_t(values) + 17), "big.vdb"); },
+                 "a blosc chunk of " + std::to_string(values + 17) + " bytes for " + std::to_string(values));
+  {
+    auto header = blosc;
+    const uint32_t cbytes = uint32_t(n) + 100;
+    std::memcpy(header.data() + at + 8 + 12, &cbytes, 4);
+    expect_invalid([&] { io::parse_level_set(header, "header.vdb"); }, "whose header does not fit its");
+  }
+  // Zip (this OpenVDB writes no zip chunks in level sets, older files have them): chunks that
+  // zipToStream writes, compressed (a ramp) and stored (noise), read back; a stored chunk of
+  // another size and a compressed one larger than zlib makes are refused and leave the buffer as
+  // it was.
+  std::vector<float> ramp(512), noise(512);
+  std::mt19937 rng(3);
+  for (size_t i = 0; i < ramp.size(); ++i)
+    ramp[i] = float(i % 7), noise[i] = std::uniform_real_distribution<float>()(rng);
+  for (const auto& v : {ramp, noise}) {
+    std::ostringstream os(std::ios::binary);
+    openvdb::io::zipToStream(os, reinterpret_cast<const char*>(v.data()), v.size() * 4);
+    std::istringstream is(os.str(), std::ios::binary);
+    std::vector<float> got(v.size());
+    openvdb::io::readData(is, got.data(), openvdb::Index(got.size()), openvdb::io::COMPRESS_ZIP);
+    EXPECT_EQ(got, v);
+    EXPECT_EQ(size_t(is.tellg()), os.str().size());
+  }
+  const auto read_zip = [](int64_t size, size_t bytes_after) {
+    std::string s(8 + bytes_after, '\x11');
+    std::memcpy(&s[0], &size, 8);
+    std::istringstream is(s, std::ios::binary);
+    std::vector<float> got(16, 0.f);
+    try {
+      openvdb::io::readData(is, got.data(), 13, openvdb::io::COMPRESS_ZIP);
+    } catch (const openvdb::RuntimeError& e) {
+      EXPECT_EQ(got, std::vector<float>(16, 0.f));
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
+  EXPECT_NE(read_zip(-52 - 6349, 52 + 6349).find("a stored zip chunk of 6401 bytes where 52 are expected"),
+            std::string::npos);
+  EXPECT_NE(read_zip(int64_t(compressBound(52)) + 1, 200).find("a zip chunk of"), std::string::npos);
+  EXPECT_NE(read_zip(40, 40).find("does not decompress to 52 bytes"), std::string::npos);
+  EXPECT_EQ(read_zip(-52, 52), "read");
 }
 
 TEST(H5, TrailerChecksumCatchesDamageAndFilesWithoutOneAreTriedInAChild) {

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -17,10 +18,11 @@ namespace dnf::io {
 namespace {
 
 // The first byte says what the parse does: 'C' crashes, 'H' hangs, 'M' touches 512 MiB, 'A' asks
-// for 64 GiB (more than the child's address space may grow), 'T' throws, 'S' crashes on the third
-// call in the same child (state), 'P' crashes in a child of this process itself (not of the
-// zygote), 'E' runs /bin/true in place of the child (which then ends without an answer), 'F'
-// crashes if it can fork, 'W' crashes if it cannot start a thread, anything else returns.
+// for 64 GiB (more than the child's address space may grow), 'T' throws "bad file", 'L' a
+// 10,000-character message, 'O' an int, 'S' crashes on the third call in the same child (state),
+// 'P' crashes in a child of this process itself (not of the zygote), 'E' runs /bin/true in place
+// of the child (which then ends without an answer), 'F' crashes if it can fork, 'W' crashes if it
+// cannot start a thread, anything else returns.
 pid_t g_test_process = getpid();
 void parse(const std::vector<char>& bytes, const std::string&) {
   static int calls = 0;
@@ -47,6 +49,10 @@ void parse(const std::vector<char>& bytes, const std::string&) {
     }
     case 'T':
       throw std::runtime_error("bad file");
+    case 'L':
+      throw std::runtime_error(std::string(10000, 'L'));
+    case 'O':
+      throw 7;
     case 'S':
       if (calls >= 3) std::raise(SIGSEGV);
       break;
@@ -89,6 +95,27 @@ TEST(TrialWorker, OneChildServesManyFiles) {
   TrialWorker w(&parse);
   for (int i = 0; i < 20; ++i) EXPECT_EQ(w.run(file(i % 2 ? 'T' : 'x'), "f", 64 * kMiB, 5), "");
   EXPECT_EQ(w.children(), 1);
+}
+
+// What a parse that threw said comes back, so that the caller need not parse the file again;
+// a parse that returned, crashed or ran out of memory leaves it without a value.
+TEST(TrialWorker, AThrownMessageComesBackFromTheChild) {
+  TrialWorker w(&parse);
+  std::optional<std::string> thrown = "stale";
+  EXPECT_EQ(w.run(file('T'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "");
+  EXPECT_EQ(thrown, std::optional<std::string>("bad file"));
+  EXPECT_EQ(w.run(file('x'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "");
+  EXPECT_FALSE(thrown);
+  EXPECT_EQ(w.run(file('L'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "");
+  EXPECT_EQ(thrown, std::optional<std::string>(std::string(4096, 'L')));
+  EXPECT_EQ(w.run(file('O'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "");
+  EXPECT_EQ(thrown, std::optional<std::string>(""));
+  EXPECT_EQ(w.run(file('A'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "needed more than 64 MiB");
+  EXPECT_FALSE(thrown);
+  EXPECT_EQ(w.run(file('T'), "f", 64 * kMiB, 5), "");  // without the pointer, as before
+  EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "crashed (signal 11)");
+  EXPECT_FALSE(thrown);
+  EXPECT_EQ(w.children(), 2);  // the same child until the crash
 }
 
 TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
