@@ -18,7 +18,7 @@
 #include "common/io/error.hpp"
 #include "common/io/isolate.hpp"
 
-// OpenVDB's readers of a compressed chunk, defined again here with the checks 10.0's lack. The
+// OpenVDB's readers of a compressed chunk, defined again here with the checks that 10.0.1's lack. The
 // program's definitions take the place of the library's: libopenvdb calls these two through its
 // PLT (readelf -r shows their JUMP_SLOTs), so the dynamic linker binds its calls to the
 // executable's. A chunk starts with an int64: its compressed size, or minus its size when stored
@@ -48,24 +48,30 @@ int64_t read_chunk_size(std::istream& is, size_t expected, const char* codec) {
                                             << expected << " are expected");
   return n;
 }
-// Reads `n` bytes (the caller checked n against the bound) or throws.
+// Reads `n` bytes into `out` or throws.
+void read_exactly(std::istream& is, char* out, int64_t n, const char* codec) {
+  is.read(out, n);
+  if (is.gcount() != n) OPENVDB_THROW(RuntimeError, "stream ends inside a " << codec << " chunk");
+}
+// A stored chunk (n <= 0, its size checked) into `data`, or skipped where data is null.
+void read_stored(std::istream& is, char* data, int64_t n, const char* codec) {
+  if (data) read_exactly(is, data, -n, codec);
+  else is.seekg(-n, std::ios_base::cur);
+}
+// A compressed chunk's `n` bytes (the caller checked n against its codec's bound).
 std::unique_ptr<char[]> read_chunk(std::istream& is, int64_t n, const char* codec) {
   std::unique_ptr<char[]> buf(new char[size_t(n)]);
-  is.read(buf.get(), n);
-  if (is.gcount() != n) OPENVDB_THROW(RuntimeError, "stream ends inside a " << codec << " chunk");
+  read_exactly(is, buf.get(), n, codec);
   return buf;
 }
 }  // namespace
 
 void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
   const int64_t n = read_chunk_size(is, numBytes, "blosc");
-  if (n <= 0) {
-    if (data) is.read(data, -n);
-    else is.seekg(-n, std::ios_base::cur);
-    return;
-  }
-  // blosc never writes more than the data and its header (BLOSC_MAX_OVERHEAD).
-  if (uint64_t(n) > uint64_t(numBytes) + BLOSC_MAX_OVERHEAD)
+  if (n <= 0) return read_stored(is, data, n, "blosc");
+  // blosc never writes more than the data and its header (BLOSC_MAX_OVERHEAD), nor more than
+  // BLOSC_MAX_BUFFERSIZE of data in one chunk.
+  if (numBytes > BLOSC_MAX_BUFFERSIZE || uint64_t(n) > uint64_t(numBytes) + BLOSC_MAX_OVERHEAD)
     OPENVDB_THROW(RuntimeError, "a blosc chunk of " << n << " bytes for " << numBytes << " bytes of values");
   if (!data) {
     is.seekg(n, std::ios_base::cur);
@@ -82,12 +88,9 @@ void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
 
 void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
   const int64_t n = read_chunk_size(is, numBytes, "zip");
-  if (n <= 0) {
-    if (data) is.read(data, -n);
-    else is.seekg(-n, std::ios_base::cur);
-    return;
-  }
-  // zipToStream stores a chunk that does not shrink, so a compressed one is smaller than its data.
+  if (n <= 0) return read_stored(is, data, n, "zip");
+  // zlib's bound for the data is the most a compressed chunk can take (zipToStream stores a chunk
+  // that does not shrink).
   if (uint64_t(n) > compressBound(uLong(numBytes)))
     OPENVDB_THROW(RuntimeError, "a zip chunk of " << n << " bytes for " << numBytes << " bytes of values");
   if (!data) {
