@@ -295,7 +295,12 @@ constexpr size_t kThrownMessageBytes = 4096;
       refused = true;
     } catch (const std::exception& e) {
       threw = true;
-      thrown = e.what();
+      // At most what goes back, copied while the limits still hold: a bad_alloc here would end
+      // the child as a crash.
+      try {
+        thrown.assign(e.what(), strnlen(e.what(), kThrownMessageBytes));
+      } catch (...) {
+      }
     } catch (...) {
       threw = true;
     }
@@ -534,8 +539,11 @@ std::string TrialWorker::run(const std::vector<char>& bytes, const std::string& 
       if (answer == 'T' || answer == 'U') {
         uint32_t n = 0;
         std::string message;
-        const bool got = recv_all(fd_, &n, sizeof n) && n <= kThrownMessageBytes &&
-                         (message.resize(n), recv_all(fd_, message.data(), n));
+        bool got = recv_all(fd_, &n, sizeof n) && n <= kThrownMessageBytes;
+        if (got) {
+          message.resize(n);
+          got = recv_all(fd_, message.data(), n);
+        }
         if (!got) {
           reap();  // gone before its message: the caller's own parse reports the error
           return "";

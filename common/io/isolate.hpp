@@ -36,7 +36,7 @@ class TrialWorker {
 
   // Parses `bytes` in the child, which may grow its resident memory by at most
   // `extra_memory_bytes` and run `seconds`. Returns "" when the parse returned or threw (the
-  // caller's own parse reports the error), else what went wrong: "crashed (signal 11)", "did not
+  // caller's own parse, or `thrown` below, reports the error), else what went wrong: "crashed (signal 11)", "did not
   // finish in N s", "needed more than N MiB". Returns "" without a trial where no process can be
   // forked. Where the parse threw (anything but std::bad_alloc), `*thrown`, when given, gets the
   // exception's what() (empty for one that is no std::exception; at most 4 KiB), so that the

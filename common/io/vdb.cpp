@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -29,8 +31,10 @@
 // and hand blosc a buffer whose header blosc trusts. Here every size is checked before a byte is
 // read: a stored chunk must be exactly the expected size, a compressed one no larger than its
 // compressor can produce for that size, and blosc's header must fit the chunk
-// (blosc_cbuffer_validate) and promise the expected size. The vdb unit test proves these are the
-// ones called.
+// (blosc_cbuffer_validate) and promise the expected size. LevelSet.ChunkSizesAreCheckedBeforeAChunkIsRead
+// checks that these are the ones bound. Only for OpenVDB 10: another release's readers are its own
+// to check (and to be fuzzed).
+#if OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10
 namespace openvdb {
 OPENVDB_USE_VERSION_NAMESPACE
 namespace OPENVDB_VERSION_NAME {
@@ -42,10 +46,11 @@ int64_t read_chunk_size(std::istream& is, size_t expected, const char* codec) {
   int64_t n = 0;
   is.read(reinterpret_cast<char*>(&n), 8);
   if (!is.good() || is.gcount() != 8) OPENVDB_THROW(RuntimeError, "stream ends in the size of a " << codec << " chunk");
-  if (n <= 0 && (n == std::numeric_limits<int64_t>::min() || uint64_t(-n) != expected))
-    OPENVDB_THROW(RuntimeError, "a stored " << codec << " chunk of "
-                                            << (n == std::numeric_limits<int64_t>::min() ? 0 : -n) << " bytes where "
-                                            << expected << " are expected");
+  // Minus the size, computed unsigned: INT64_MIN is 2^63 bytes.
+  const uint64_t stored = uint64_t(0) - uint64_t(n);
+  if (n <= 0 && stored != expected)
+    OPENVDB_THROW(RuntimeError,
+                  "a stored " << codec << " chunk of " << stored << " bytes where " << expected << " are expected");
   return n;
 }
 // Reads `n` bytes into `out` or throws.
@@ -107,6 +112,7 @@ void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
 }  // namespace io
 }  // namespace OPENVDB_VERSION_NAME
 }  // namespace openvdb
+#endif
 
 namespace dnf::io {
 

@@ -1,4 +1,5 @@
 // Round trips and rejection of corrupted inputs for every format in common/io.
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -466,7 +467,7 @@ TEST(LevelSet, DamagedFilesAreRefusedByTheChecksumAndForeignOnesTriedInAChild) {
   expect_invalid([&] { io::parse_level_set(old, "old.vdb"); }, "older than OpenVDB 3");
 }
 
-// A foreign stream (no dnf4d checksum) of the sphere with the given compression.
+// A foreign stream (no dnf4d checksum) of `grid` with the given compression.
 static std::vector<char> foreign_vdb(openvdb::FloatGrid::Ptr grid, uint32_t compression) {
   openvdb::GridPtrVec grids{grid};
   std::ostringstream os(std::ios::binary);
@@ -477,49 +478,93 @@ static std::vector<char> foreign_vdb(openvdb::FloatGrid::Ptr grid, uint32_t comp
   return {s.begin(), s.end()};
 }
 
+// The grids OpenVDB's own Stream reads from `bytes` (the library's readers, no trial), every
+// buffer at once (not delay-loaded).
+static openvdb::GridPtrVecPtr library_read(const std::vector<char>& bytes) {
+  std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
+  return openvdb::io::Stream(in, /*delayLoad=*/false).getGrids();
+}
+
+// Every value of `want` is in the first grid read from `bytes`.
+static void expect_same_values(const openvdb::FloatGrid& want, const std::vector<char>& bytes, const char* what) {
+  const auto got = openvdb::gridPtrCast<openvdb::FloatGrid>(library_read(bytes)->at(0));
+  ASSERT_TRUE(got) << what;
+  auto acc = got->getConstAccessor();
+  size_t checked = 0;
+  for (auto it = want.cbeginValueAll(); it; ++it, ++checked) ASSERT_EQ(acc.getValue(it.getCoord()), *it) << what;
+  EXPECT_GT(checked, 1000u) << what;
+}
+
+// The first offset of `b` where a chunk starts whose size word `accept` takes (given the size
+// word and the bytes after it; it returns the chunk's uncompressed size, 0 for no chunk).
+template <class Accept>
+static std::pair<size_t, size_t> find_chunk(const std::vector<char>& b, Accept accept) {
+  for (size_t p = 0; p + 8 + 16 < b.size(); ++p) {
+    int64_t n = 0;
+    std::memcpy(&n, b.data() + p, 8);
+    if (n <= 16 || n > int64_t(b.size() - p - 8)) continue;
+    const size_t values = accept(n, b.data() + p + 8);
+    if (values > 0) return {p, values};
+  }
+  return {0, 0};
+}
+
+static std::vector<char> with_size_word(const std::vector<char>& b, size_t at, int64_t size) {
+  auto out = b;
+  std::memcpy(out.data() + at, &size, 8);
+  return out;
+}
+
+#if OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10
 TEST(LevelSet, ChunkSizesAreCheckedBeforeAChunkIsRead) {
   // OpenVDB 10.0.1 read a stored blosc chunk of the file's size into a node's buffer and compared
-  // the sizes afterwards (the fuzzer's heap-buffer-overflow); vdb.cpp's chunk readers replace the
-  // library's and check first. Both codecs still read every value back.
+  // the sizes afterwards (the fuzzer's heap-buffer-overflow); vdb.cpp's chunk readers take the
+  // library's place and check first. The program's definitions are the ones the dynamic linker
+  // binds (libopenvdb calls them through its PLT):
+  for (const char* name :
+       {"_ZN7openvdb5v10_02io15bloscFromStreamERSiPcm", "_ZN7openvdb5v10_02io15unzipFromStreamERSiPcm"}) {
+    Dl_info where{};
+    const void* bound = dlsym(RTLD_DEFAULT, name);
+    ASSERT_TRUE(bound && dladdr(bound, &where) && where.dli_fname) << name;
+    EXPECT_EQ(std::string(where.dli_fname).find("libopenvdb"), std::string::npos) << name << " is " << where.dli_fname;
+  }
+  openvdb::initialize();
   auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.5f, openvdb::Vec3f(0.f), 0.05f, 3.f);
+  // OpenVDB compresses level sets with blosc only (it drops zip for them); a copy of no class
+  // gets zip.
+  const auto plain = openvdb::gridPtrCast<openvdb::FloatGrid>(grid->deepCopyGrid());
+  plain->setGridClass(openvdb::GRID_UNKNOWN);
   using openvdb::io::COMPRESS_ACTIVE_MASK;
-  for (uint32_t c : std::initializer_list<uint32_t>{openvdb::io::COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK,
-                                                   openvdb::io::COMPRESS_ZIP | COMPRESS_ACTIVE_MASK,
-                                                   openvdb::io::COMPRESS_BLOSC, openvdb::io::COMPRESS_ZIP}) {
-    const io::LevelSet back = io::parse_level_set(foreign_vdb(grid, c), "codec.vdb");
-    auto acc = back.grid->getConstAccessor();
-    size_t checked = 0;
-    for (auto it = grid->cbeginValueAll(); it; ++it, ++checked)
-      ASSERT_EQ(acc.getValue(it.getCoord()), *it) << "compression " << c;
-    EXPECT_GT(checked, 1000u);
-  }
-  // Blosc: each chunk is its compressed size, then a blosc header that says so.
-  const auto blosc = foreign_vdb(grid, openvdb::io::COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK);
-  size_t at = 0, values = 0;
-  int64_t n = 0;
-  for (size_t p = 57; p + 8 + 16 < blosc.size() && !values; ++p) {
-    std::memcpy(&n, blosc.data() + p, 8);
+  using openvdb::io::COMPRESS_BLOSC;
+  using openvdb::io::COMPRESS_ZIP;
+  const auto blosc = foreign_vdb(grid, COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK);
+  const auto zip = foreign_vdb(plain, COMPRESS_ZIP | COMPRESS_ACTIVE_MASK);
+  // Both codecs, with and without the active mask, read every value back.
+  expect_same_values(*grid, blosc, "blosc, mask");
+  expect_same_values(*grid, foreign_vdb(grid, COMPRESS_BLOSC), "blosc");
+  expect_same_values(*grid, zip, "zip, mask");
+  expect_same_values(*grid, foreign_vdb(plain, COMPRESS_ZIP), "zip");
+  EXPECT_TRUE(io::parse_level_set(blosc, "blosc.vdb").grid);
+
+  // Blosc: a chunk is its compressed size, then a blosc header that says so.
+  const auto [at, values] = find_chunk(blosc, [](int64_t n, const char* chunk) {
     size_t nb = 0;
-    if (n >= 16 && n < int64_t(blosc.size() - p - 8) &&
-        blosc_cbuffer_validate(blosc.data() + p + 8, size_t(n), &nb) == 0 && nb > 0 && nb % 4 == 0)
-      at = p, values = nb;
-  }
+    return blosc_cbuffer_validate(chunk, size_t(n), &nb) == 0 && nb % 4 == 0 ? nb : size_t(0);
+  });
   ASSERT_GT(values, 0u) << "no blosc chunk found";
-  const auto with_size = [&](const std::vector<char>& b, size_t p, int64_t size) {
-    auto out = b;
-    std::memcpy(out.data() + p, &size, 8);
-    return out;
-  };
+  int64_t n = 0;
+  std::memcpy(&n, blosc.data() + at, 8);
   // A stored chunk claiming more than the node's buffer holds (here 6,349 bytes more, as the
   // fuzzer's file did): refused before a byte is read.
-  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, -int64_t(values) - 6349), "stored.vdb"); },
+  expect_invalid([&] { io::parse_level_set(with_size_word(blosc, at, -int64_t(values) - 6349), "stored.vdb"); },
                  "a stored blosc chunk of " + std::to_string(values + 6349) + " bytes where " + std::to_string(values) +
                      " are expected");
-  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, std::numeric_limits<int64_t>::min()), "min.vdb"); },
-                 "a stored blosc chunk of 0 bytes");
+  expect_invalid(
+      [&] { io::parse_level_set(with_size_word(blosc, at, std::numeric_limits<int64_t>::min()), "min.vdb"); },
+      "a stored blosc chunk of 9223372036854775808 bytes");
   // A compressed chunk larger than blosc can make for the values, and one whose header claims
   // more bytes than the chunk has.
-  expect_invalid([&] { io::parse_level_set(with_size(blosc, at, int64_t(values) + 17), "big.vdb"); },
+  expect_invalid([&] { io::parse_level_set(with_size_word(blosc, at, int64_t(values) + 17), "big.vdb"); },
                  "a blosc chunk of " + std::to_string(values + 17) + " bytes for " + std::to_string(values));
   {
     auto header = blosc;
@@ -527,42 +572,37 @@ TEST(LevelSet, ChunkSizesAreCheckedBeforeAChunkIsRead) {
     std::memcpy(header.data() + at + 8 + 12, &cbytes, 4);
     expect_invalid([&] { io::parse_level_set(header, "header.vdb"); }, "whose header does not fit its");
   }
-  // Zip (this OpenVDB writes no zip chunks in level sets, older files have them): chunks that
-  // zipToStream writes, compressed (a ramp) and stored (noise), read back; a stored chunk of
-  // another size and a compressed one larger than zlib makes are refused and leave the buffer as
-  // it was.
-  std::vector<float> ramp(512), noise(512);
-  std::mt19937 rng(3);
-  for (size_t i = 0; i < ramp.size(); ++i)
-    ramp[i] = float(i % 7), noise[i] = std::uniform_real_distribution<float>()(rng);
-  for (const auto& v : {ramp, noise}) {
-    std::ostringstream os(std::ios::binary);
-    openvdb::io::zipToStream(os, reinterpret_cast<const char*>(v.data()), v.size() * 4);
-    std::istringstream is(os.str(), std::ios::binary);
-    std::vector<float> got(v.size());
-    openvdb::io::readData(is, got.data(), openvdb::Index(got.size()), openvdb::io::COMPRESS_ZIP);
-    EXPECT_EQ(got, v);
-    EXPECT_EQ(size_t(is.tellg()), os.str().size());
+
+  // Zip: a chunk is its compressed size, then a zlib stream (first byte 0x78). parse_level_set
+  // reads every grid before it looks at their class, so the damage is found in this one too.
+  std::vector<Bytef> out(size_t(1) << 17);
+  const auto [zat, zvalues] = find_chunk(zip, [&](int64_t n, const char* chunk) {
+    uLongf m = out.size();
+    const bool ok = uint8_t(chunk[0]) == 0x78 &&
+                    uncompress(out.data(), &m, reinterpret_cast<const Bytef*>(chunk), uLong(n)) == Z_OK && m % 4 == 0;
+    return ok ? size_t(m) : size_t(0);
+  });
+  ASSERT_GT(zvalues, 0u) << "no zip chunk found";
+  expect_invalid([&] { io::parse_level_set(with_size_word(zip, zat, -int64_t(zvalues) - 4), "stored-zip.vdb"); },
+                 "a stored zip chunk of " + std::to_string(zvalues + 4) + " bytes where " + std::to_string(zvalues) +
+                     " are expected");
+  const int64_t bound = int64_t(compressBound(uLong(zvalues)));
+  expect_invalid([&] { io::parse_level_set(with_size_word(zip, zat, bound + 1), "big-zip.vdb"); },
+                 "a zip chunk of " + std::to_string(bound + 1) + " bytes for " + std::to_string(zvalues));
+  {
+    auto bad = zip;
+    for (int i = 2; i < 10; ++i) bad[zat + 8 + i] ^= 0x55;
+    expect_invalid([&] { io::parse_level_set(bad, "inflate.vdb"); }, "a zip chunk that does not decompress to");
   }
-  const auto read_zip = [](int64_t size, size_t bytes_after) {
-    std::string s(8 + bytes_after, '\x11');
-    std::memcpy(&s[0], &size, 8);
-    std::istringstream is(s, std::ios::binary);
-    std::vector<float> got(16, 0.f);
-    try {
-      openvdb::io::readData(is, got.data(), 13, openvdb::io::COMPRESS_ZIP);
-    } catch (const openvdb::RuntimeError& e) {
-      EXPECT_EQ(got, std::vector<float>(16, 0.f));
-      return std::string(e.what());
-    }
-    return std::string("read");
-  };
-  EXPECT_NE(read_zip(-52 - 6349, 52 + 6349).find("a stored zip chunk of 6401 bytes where 52 are expected"),
-            std::string::npos);
-  EXPECT_NE(read_zip(int64_t(compressBound(52)) + 1, 200).find("a zip chunk of"), std::string::npos);
-  EXPECT_NE(read_zip(40, 40).find("does not decompress to 52 bytes"), std::string::npos);
-  EXPECT_EQ(read_zip(-52, 52), "read");
+  // The library's own Stream, reading in this process, meets the same check.
+  try {
+    library_read(with_size_word(zip, zat, -int64_t(zvalues) - 4));
+    ADD_FAILURE() << "the library read a damaged zip chunk";
+  } catch (const openvdb::RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("a stored zip chunk of"), std::string::npos) << e.what();
+  }
 }
+#endif
 
 TEST(H5, TrailerChecksumCatchesDamageAndFilesWithoutOneAreTriedInAChild) {
   test::TempDir dir;

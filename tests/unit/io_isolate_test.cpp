@@ -115,7 +115,8 @@ TEST(TrialWorker, AThrownMessageComesBackFromTheChild) {
   EXPECT_EQ(w.run(file('T'), "f", 64 * kMiB, 5), "");  // without the pointer, as before
   EXPECT_EQ(w.run(file('C'), "f", 64 * kMiB, 5, UINT64_MAX, &thrown), "crashed (signal 11)");
   EXPECT_FALSE(thrown);
-  EXPECT_EQ(w.children(), 2);  // the same child until the crash
+  // One child served every call up to the crash; the crash was tried again in a fresh one.
+  EXPECT_EQ(w.children(), 2);
 }
 
 TEST(TrialWorker, CrashHangAndMemoryAreReportedAndTheNextFileGetsANewChild) {
