@@ -21,8 +21,8 @@ endif
 # page's tests open it and import the .glb files. npm (with Debian's Node.js) only where no npm is
 # installed: a Node.js from elsewhere (NodeSource) brings its own and conflicts with Debian's.
 DEB_PACKAGES := cmake g++ make ninja-build pkg-config ccache libtorch-dev libgloo-dev libopenblas0-pthread \
-  libgoogle-perftools-dev libopenvdb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev python3-imath libopenexr-dev \
-  libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
+  libgoogle-perftools-dev libopenvdb-dev libblosc-dev zlib1g-dev libboost-iostreams-dev python3-imath \
+  libopenexr-dev libcgal-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libtbb-dev bats \
   libgtest-dev libassimp-dev assimp-testmodels chromium blender clang-15 libfuzzer-15-dev $(if $(shell command -v npm),,npm)
 # npm modules (web/package-lock.json): three.js and esbuild for the report viewer, the glTF
 # validator and playwright-core (drives Debian's chromium; it downloads no browser) for its tests.

@@ -315,7 +315,7 @@ constexpr size_t kThrownMessageBytes = 4096;
     const char answer = refused ? (leave ? 'N' : 'M') : threw ? (leave ? 'U' : 'T') : (leave ? 'R' : 'K');
     if (!send_all(fd, &answer, 1)) _exit(0);
     if (threw) {
-      const uint32_t n = static_cast<uint32_t>(std::min<size_t>(thrown.size(), kThrownMessageBytes));
+      const uint32_t n = static_cast<uint32_t>(thrown.size());  // at most kThrownMessageBytes
       if (!send_all(fd, &n, sizeof n) || !send_all(fd, thrown.data(), n)) _exit(0);
     }
     if (leave) _exit(0);

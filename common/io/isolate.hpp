@@ -36,13 +36,14 @@ class TrialWorker {
 
   // Parses `bytes` in the child, which may grow its resident memory by at most
   // `extra_memory_bytes` and run `seconds`. Returns "" when the parse returned or threw (the
-  // caller's own parse, or `thrown` below, reports the error), else what went wrong: "crashed (signal 11)", "did not
-  // finish in N s", "needed more than N MiB". Returns "" without a trial where no process can be
-  // forked. Where the parse threw (anything but std::bad_alloc), `*thrown`, when given, gets the
-  // exception's what() (empty for one that is no std::exception; at most 4 KiB), so that the
-  // caller can report it without parsing the file itself; it holds no value otherwise. (A parse that
-  // throws can leave what it built unfreed in the library: OpenVDB's did, about 270 KB an input
-  // in the .vdb fuzz target, until the fuzzer ran out of memory.)
+  // caller's own parse, or `thrown` below, reports the error), else what went wrong: "crashed
+  // (signal 11)", "did not finish in N s", "needed more than N MiB". Returns "" without a trial
+  // where no process can be forked. Where the parse threw (anything but std::bad_alloc),
+  // `*thrown`, when given, gets the exception's what() (empty for one that is no std::exception;
+  // at most 4 KiB), so that the caller can report it without parsing the file itself; it holds no
+  // value otherwise. (A parse that throws can leave what it built unfreed in the library:
+  // OpenVDB's did, about 270 KB an input in the .vdb fuzz target, until the fuzzer ran out of
+  // memory.)
   // Where a sanitizer counts the child's allocations, a single block larger than
   // `largest_block` ends it too ("allocated a block of more than N MiB"): for formats in which
   // nothing legitimately needs a block larger than the file, it stops a size read from damaged

@@ -20,8 +20,8 @@
 #include "common/io/error.hpp"
 #include "common/io/isolate.hpp"
 
-// OpenVDB's readers of a compressed chunk, defined again here with the checks that 10.0.1's lack. The
-// program's definitions take the place of the library's: libopenvdb calls these two through its
+// OpenVDB's readers of a compressed chunk, defined again here with the checks that 10.0.1's
+// lack. The program's definitions take the place of the library's: libopenvdb calls these two through its
 // PLT (readelf -r shows their JUMP_SLOTs), so the dynamic linker binds its calls to the
 // executable's. A chunk starts with an int64: its compressed size, or minus its size when stored
 // as is. OpenVDB 10.0.1's bloscFromStream reads a stored chunk of the size the file gives into the
@@ -31,9 +31,9 @@
 // and hand blosc a buffer whose header blosc trusts. Here every size is checked before a byte is
 // read: a stored chunk must be exactly the expected size, a compressed one no larger than its
 // compressor can produce for that size, and blosc's header must fit the chunk
-// (blosc_cbuffer_validate) and promise the expected size. LevelSet.ChunkSizesAreCheckedBeforeAChunkIsRead
-// checks that these are the ones bound. Only for OpenVDB 10: another release's readers are its own
-// to check (and to be fuzzed).
+// (blosc_cbuffer_validate) and promise the expected size.
+// LevelSet.ChunkSizesAreCheckedBeforeAChunkIsRead checks that these are the ones bound. Only for
+// OpenVDB 10: another release's readers are its own to check (and to be fuzzed).
 #if OPENVDB_LIBRARY_MAJOR_VERSION_NUMBER == 10
 namespace openvdb {
 OPENVDB_USE_VERSION_NAMESPACE
@@ -63,8 +63,16 @@ void read_stored(std::istream& is, char* data, int64_t n, const char* codec) {
   if (data) read_exactly(is, data, -n, codec);
   else is.seekg(-n, std::ios_base::cur);
 }
-// A compressed chunk's `n` bytes (the caller checked n against its codec's bound).
-std::unique_ptr<char[]> read_chunk(std::istream& is, int64_t n, const char* codec) {
+// A compressed chunk of `n` > 0 bytes for `numBytes` of values, at most `bound` (the most its
+// codec makes of them): its bytes, or null where `data` is null and it was skipped.
+std::unique_ptr<char[]> read_compressed(std::istream& is, const char* data, int64_t n, size_t numBytes,
+                                        uint64_t bound, const char* codec) {
+  if (uint64_t(n) > bound)
+    OPENVDB_THROW(RuntimeError, "a " << codec << " chunk of " << n << " bytes for " << numBytes << " bytes of values");
+  if (!data) {
+    is.seekg(n, std::ios_base::cur);
+    return nullptr;
+  }
   std::unique_ptr<char[]> buf(new char[size_t(n)]);
   read_exactly(is, buf.get(), n, codec);
   return buf;
@@ -76,13 +84,9 @@ void bloscFromStream(std::istream& is, char* data, size_t numBytes) {
   if (n <= 0) return read_stored(is, data, n, "blosc");
   // blosc never writes more than the data and its header (BLOSC_MAX_OVERHEAD), nor more than
   // BLOSC_MAX_BUFFERSIZE of data in one chunk.
-  if (numBytes > BLOSC_MAX_BUFFERSIZE || uint64_t(n) > uint64_t(numBytes) + BLOSC_MAX_OVERHEAD)
-    OPENVDB_THROW(RuntimeError, "a blosc chunk of " << n << " bytes for " << numBytes << " bytes of values");
-  if (!data) {
-    is.seekg(n, std::ios_base::cur);
-    return;
-  }
-  const auto chunk = read_chunk(is, n, "blosc");
+  const uint64_t bound = numBytes > BLOSC_MAX_BUFFERSIZE ? 0 : uint64_t(numBytes) + BLOSC_MAX_OVERHEAD;
+  const auto chunk = read_compressed(is, data, n, numBytes, bound, "blosc");
+  if (!chunk) return;
   size_t promised = 0;
   if (blosc_cbuffer_validate(chunk.get(), size_t(n), &promised) != 0 || promised != numBytes)
     OPENVDB_THROW(RuntimeError, "a blosc chunk whose header does not fit its " << n << " bytes or the expected "
@@ -96,13 +100,8 @@ void unzipFromStream(std::istream& is, char* data, size_t numBytes) {
   if (n <= 0) return read_stored(is, data, n, "zip");
   // zlib's bound for the data is the most a compressed chunk can take (zipToStream stores a chunk
   // that does not shrink).
-  if (uint64_t(n) > compressBound(uLong(numBytes)))
-    OPENVDB_THROW(RuntimeError, "a zip chunk of " << n << " bytes for " << numBytes << " bytes of values");
-  if (!data) {
-    is.seekg(n, std::ios_base::cur);
-    return;
-  }
-  const auto chunk = read_chunk(is, n, "zip");
+  const auto chunk = read_compressed(is, data, n, numBytes, compressBound(uLong(numBytes)), "zip");
+  if (!chunk) return;
   uLongf out = uLongf(numBytes);
   const int status =
       uncompress(reinterpret_cast<Bytef*>(data), &out, reinterpret_cast<const Bytef*>(chunk.get()), uLong(n));
