@@ -391,6 +391,14 @@ CompressReport svd_compress(const CompressJob& job) {
   net->set_compute_type(torch::kFloat32);
   nn::use_threads_for(torch::kFloat32, dev);
   coeffs = coeffs.detach();
+  if (!shared) {
+    // How far fine-tuning moved the instances (docs/pipeline.md compares runs by it).
+    const torch::Tensor d2 = (coeffs - start_coeffs.to(dev).unsqueeze(0)).pow(2).sum(1);
+    char b[160];
+    std::snprintf(b, sizeof b, "coefficients' squared distance from their start: mean %.4g, largest %.4g",
+                  d2.mean().item<double>(), d2.max().item<double>());
+    cli::info(b);
+  }
   // Without fine-tuning (0 epochs: the svd and latent variants) nothing changed since "before".
   const Errors e_after = s.epochs == 0 ? e_before : measure(data.instances, shape, s.clamp, dev, dict_model);
 
