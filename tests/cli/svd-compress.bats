@@ -44,6 +44,9 @@ dataset_shape() {
   [ "$status" -eq 0 ] || { echo "$output"; return 1; }
   [ "$SECONDS" -lt 30 ]
   [[ "$output" == *"energy kept per layer"* && "$output" == *"before"*"after"* ]]
+  # How far the fine-tuning moved the coefficients: a positive mean, at most the largest.
+  [[ "$output" =~ "coefficients' squared distance from their start: mean "([0-9.e+-]+)", largest "([0-9.e+-]+) ]]
+  python3 -c 'import sys; m, l = map(float, sys.argv[1:]); assert 0 < m <= l, (m, l)' "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}"
   anim-info --json shape-dict.h5 > info.json
   [ "$(json_get info.json '["format"]')" = dnf.shape-dict ]
   # tiny: code 16, width 64, input 16 + 27 = 43, k 48, r 32 -> [16, 43+32, 80, 80, 21+32, 80, 80, 80, 80, 1+32]
