@@ -44,6 +44,10 @@ TRAIN_MOTION_FLAGS ?=
 SAMPLE_FLAGS ?=
 EXTRACT_FLAGS ?=
 EVALUATE_FLAGS ?=
+# The pipeline's own metrics also score this many random draws of training sequences (as many
+# as the samples) against the test split: what reproducing the training data scores at this set
+# size, the yardstick for the generated set (metrics.json train_draws; a row of the ablation).
+TRAIN_DRAWS ?= 200
 
 # Each stage depends on a stamp of the one preset section it reads, $(OUT)/.preset/SECTION.json,
 # rewritten only when that section changes: editing motion_diffusion reruns train-motion and what
@@ -181,7 +185,8 @@ $(1)/generated/manifest.tsv: $(1)/generated.h5 $(1)/dict/shape-dict.h5 $(1)/dict
 
 $(1)/metrics.json: $(1)/generated/manifest.tsv $(OUT)/manifest.tsv $(call stamp,evaluate) | $(BIN)/evaluate
 	$$(TIMED) $(BIN)/evaluate --generated $(1)/generated --reference $(OUT)/manifest.tsv --split test \
-	  --train $(OUT)/manifest.tsv --frames $(FRAMES) -o $$@ --preset $(PRESET) --seed $(SEED) --force $(EVALUATE_FLAGS)
+	  --train $(OUT)/manifest.tsv --frames $(FRAMES) -o $$@ --preset $(PRESET) --seed $(SEED) --force \
+	  $(if $(filter dnf,$(2)),--train-draws $(TRAIN_DRAWS)) $(EVALUATE_FLAGS)
 endef
 $(eval $(call variant_chain,$(OUT),dnf))
 

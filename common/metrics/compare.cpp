@@ -44,7 +44,7 @@ std::string fmt(double v, int decimals) {
 
 json compare_runs(const std::vector<RunRow>& runs) {
   if (runs.empty()) throw UsageError("no runs to compare");
-  json rows = json::array();
+  json rows = json::array(), baseline = nullptr;
   std::vector<std::string> present;
   for (const auto& run : runs) {
     const std::string mpath = (fs::path(run.dir) / "metrics.json").string();
@@ -69,12 +69,28 @@ json compare_runs(const std::vector<RunRow>& runs) {
     if (!qs.is_null()) row["reconstruction"]["shape"] = qs;
     if (!qm.is_null()) row["reconstruction"]["motion"] = qm;
     rows.push_back(row);
+    if (baseline.is_null() && m.contains("train_draws") && m["train_draws"].contains("draws")) baseline = m["train_draws"];
   }
-  // A metric is shown when every row has it.
+  // A metric is shown when every run's row has it.
   for (const auto& c : kColumns) {
     bool all = true;
     for (const auto& r : rows) all = all && r.contains("metrics") && r["metrics"].contains(c.key);
     if (all) present.push_back(c.key);
+  }
+  // The training-data yardstick (evaluate --train-draws): its mean and the central range of its
+  // draws, as a last row that is no run (no reconstruction, not in the separation pairs).
+  json yardstick = nullptr;
+  if (!baseline.is_null()) {
+    const int64_t draws = baseline["draws"].get<int64_t>();
+    yardstick = {{"name", "training data (" + std::to_string(draws) + " draws)"}, {"baseline", true},
+                 {"draws", draws}, {"size", baseline.value("size", int64_t(0))}, {"level", baseline.value("level", 0.95)}};
+    for (const auto& c : kColumns)
+      if (baseline.contains(c.key)) {
+        yardstick["metrics"][c.key] = baseline[c.key]["mean"];
+        yardstick["intervals"][c.key] = baseline[c.key]["range"];
+      }
+    for (const char* k : {"amplitude_ratio", "step_ratio", "one_component"})
+      if (baseline.contains(k)) yardstick[k] = baseline[k]["mean"];
   }
   // Which pairs of rows a metric separates: their intervals do not overlap.
   json separated = json::object();
@@ -91,6 +107,7 @@ json compare_runs(const std::vector<RunRow>& runs) {
       }
     separated[key] = pairs;
   }
+  if (!yardstick.is_null()) rows.push_back(yardstick);
   return {{"rows", rows}, {"metrics", present}, {"separated", separated}};
 }
 
@@ -104,6 +121,7 @@ const Column& column(const std::string& key) {
 std::string cell(const json& row, const std::string& key, bool with_interval) {
   const Column& c = column(key);
   const int dec = c.scale == 100 ? 1 : 3;
+  if (!row.contains("metrics") || !row["metrics"].contains(key)) return "";
   std::string t = fmt(row["metrics"][key].get<double>() * c.scale, dec);
   if (with_interval && row.contains("intervals") && row["intervals"].contains(key))
     t += " [" + fmt(row["intervals"][key][0].get<double>() * c.scale, dec) + ", " +
@@ -136,6 +154,12 @@ std::string comparison_markdown(const json& t) {
          ratio(r, "step_ratio") + " | " + percent(r, "one_component") + " |\n";
   }
   const json& first = t["rows"][0];
+  for (const auto& r : t["rows"])
+    if (r.value("baseline", false))
+      s += "\n" + r["name"].get<std::string>() + ": random draws of " + std::to_string(r.value("size", int64_t(0))) +
+           " training sequences, each scored against the references as if it were the generated set (what "
+           "reproducing the training data scores at this set size); mean [central " +
+           fmt(r.value("level", 0.95) * 100, 0) + "% of the draws]; not a run, so no reconstruction.\n";
   if (first.contains("counts"))
     s += "\n" + std::to_string(first["counts"].value("generated", 0)) + " generated vs " +
          std::to_string(first["counts"].value("reference", 0)) +
@@ -164,7 +188,8 @@ std::string comparison_csv(const json& t) {
   for (const auto& r : t["rows"]) {
     s += r["name"].get<std::string>();
     for (const auto& k : t["metrics"]) {
-      s += "," + num(r["metrics"][k]);
+      const bool has = r.contains("metrics") && r["metrics"].contains(k);
+      s += "," + (has ? num(r["metrics"][k]) : std::string());
       const bool ci = r.contains("intervals") && r["intervals"].contains(k);
       s += "," + (ci ? num(r["intervals"][k][0]) : std::string()) + "," + (ci ? num(r["intervals"][k][1]) : std::string());
     }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
 #include <sstream>
 
 #include "common/cli/program.hpp"
@@ -197,6 +198,64 @@ void add_metrics(json& out, const std::string& suffix, const DistanceMatrix& sr,
   }
   if (keep) *keep = mc;
 }
+
+// The training-data baseline: `draws` random subsets (without replacement) of `n` training
+// sequences each, scored against every reference as if they were the samples. tr: train x
+// reference, tt: train x train, rr: reference x reference.
+json train_draw_baseline(const DistanceMatrix& tr, const DistanceMatrix& tt, const DistanceMatrix& rr,
+                         const PreparedSet& train, const PreparedSet& ref, int64_t n, const EvaluateOptions& opt) {
+  const int64_t draws = opt.train_draws, nt = tr.rows;
+  std::vector<double> mmd(draws), cov(draws), nna(draws), amp(draws), step(draws), one(draws);
+  std::vector<int64_t> refs(static_cast<size_t>(ref.size()));
+  std::iota(refs.begin(), refs.end(), 0);
+  double ref_amp = 0, ref_step = 0;
+  for (const auto& m : ref.motion) {
+    ref_amp += m.amplitude / double(ref.size());
+    ref_step += m.step / double(ref.size());
+  }
+  for (int64_t d = 0; d < draws; ++d) {
+    Rng rng(derive_seed(opt.seed, stream_id("train draws"), static_cast<uint64_t>(d)));
+    std::vector<int64_t> pick = permutation(nt, rng);
+    pick.resize(static_cast<size_t>(n));
+    std::sort(pick.begin(), pick.end());
+    const ResampledMetrics m = resampled_metrics(tr, rr, tt, pick, refs);
+    mmd[d] = m.mmd;
+    cov[d] = m.cov;
+    nna[d] = m.nna;
+    double a = 0, st = 0, o = 0;
+    for (int64_t i : pick) {
+      a += train.motion[i].amplitude / double(n);
+      st += train.motion[i].step / double(n);
+      o += (train.motion[i].components == 1) / double(n);
+    }
+    amp[d] = ref_amp > 0 ? a / ref_amp : 0.0;
+    step[d] = ref_step > 0 ? st / ref_step : 0.0;
+    one[d] = o;
+  }
+  const double lo = (1 - opt.confidence) / 2;
+  auto summary = [&](std::vector<double> v) {
+    double mean = 0, var = 0;
+    for (double x : v) mean += x;
+    mean /= double(v.size());
+    for (double x : v) var += (x - mean) * (x - mean) / double(std::max<size_t>(1, v.size() - 1));
+    return json{{"mean", mean}, {"sd", std::sqrt(var)}, {"range", {quantile(v, lo), quantile(v, 1 - lo)}}};
+  };
+  return {{"definition", "random draws (without replacement) of as many training sequences as there are samples, "
+                         "each scored against the same references as if it were the generated set: what a "
+                         "generator that reproduces the training data scores at this set size; range = the "
+                         "central " + std::to_string(int(std::lround(opt.confidence * 100))) + "% of the draws"},
+          {"draws", draws},
+          {"level", opt.confidence},
+          {"size", n},
+          {"training_sequences", nt},
+          {"seed", "derive_seed(seed, stream_id(\"train draws\"), draw)"},
+          {"MMD-CD", summary(mmd)},
+          {"COV-CD", summary(cov)},
+          {"1-NNA-CD", summary(nna)},
+          {"amplitude_ratio", summary(amp)},
+          {"step_ratio", summary(step)},
+          {"one_component", summary(one)}};
+}
 }  // namespace
 
 json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const PreparedSet& train, const EvaluateOptions& opt) {
@@ -295,6 +354,18 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
     threshold = std::numeric_limits<double>::infinity();
     for (int64_t r = 0; r < rt.rows; ++r)
       for (int64_t t = 0; t < rt.cols; ++t) threshold = std::min(threshold, rt(r, t));
+    if (opt.train_draws > 0 && train.size() < gen.size()) {
+      const std::string why = "fewer training sequences (" + std::to_string(train.size()) + ") than samples (" +
+                              std::to_string(gen.size()) + "): no draw of that size";
+      cli::info("train draws skipped: " + why);
+      out["train_draws"] = {{"skipped", why}};
+    } else if (opt.train_draws > 0) {
+      DistanceMatrix tr{rt.cols, rt.rows, std::vector<double>(rt.d.size())};
+      for (int64_t r = 0; r < rt.rows; ++r)
+        for (int64_t t = 0; t < rt.cols; ++t) tr.d[t * tr.cols + r] = rt(r, t);
+      const DistanceMatrix tt = chamfer_matrix(train, train, true, "train x train");
+      out["train_draws"] = train_draw_baseline(tr, tt, rr, train, ref, static_cast<int64_t>(gen.size()), opt);
+    }
   }
   json per = json::array();
   for (size_t i = 0; i < gen.size(); ++i) {

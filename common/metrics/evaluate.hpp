@@ -56,6 +56,10 @@ struct EvaluateOptions {
   double emd_epsilon = 1e-5;
   int64_t bootstrap = 1000;  // resamples for the confidence intervals (0: none)
   double confidence = 0.95;
+  // With a training set: also score this many random draws of as many training sequences as
+  // there are samples, against the same references (0: none). What a generator that draws the
+  // training data itself would score at this set size (`train_draws` in the report).
+  int64_t train_draws = 0;
 };
 
 // Samples every sequence with seed mix(seed, content hash): identical meshes get identical points

@@ -24,7 +24,7 @@ std::optional<double> number_of(const json& v, std::initializer_list<const char*
 // Fields shown elsewhere on the page, or descriptions of the method kept for the full listing.
 const std::set<std::string> kShown = {"format", "format_version", "producer", "command", "config", "seed",
                                       "reported", "counts", "points", "frames", "seconds", "per_sample",
-                                      "copy_report"};
+                                      "copy_report", "train_draws"};
 const std::set<std::string> kDescriptive = {"details", "distance", "normalization", "ties", "emd", "references"};
 
 std::string interval_text(const Interval& ci) {
@@ -90,6 +90,9 @@ std::string metrics_html(const json& m) {
     out += "<p class=\"note\">metrics.json has no MMD / COV / 1-NNA values.</p>";
   } else {
     const json reported = m.value("reported", json::object());
+    // The training-data yardstick (evaluate --train-draws), a column when the file has it.
+    const json draws = m.contains("train_draws") && m["train_draws"].is_object() ? m["train_draws"] : json::object();
+    const bool yardstick = draws.contains("draws");
     std::vector<std::vector<std::string>> rows;
     bool any_interval = false;
     for (const auto& d : distances)
@@ -107,9 +110,20 @@ std::string metrics_html(const json& m) {
         if (ci && ci->level > 0) ci_text += " <span class=\"level\">" + format_number(ci->level * 100) + "%</span>";
         rows.push_back({"<b>" + escape(key) + "</b>", format_number(*metric_value(m[key])), ci_text,
                         shown.empty() ? "&ndash;" : shown});
+        if (yardstick) {
+          const json& y = draws.contains(key) && draws[key].is_object() ? draws[key] : json::object();
+          const auto mean = metric_value(y);
+          const auto range = y.contains("range") ? as_interval(y["range"]) : std::nullopt;
+          rows.back().push_back(mean ? format_number(*mean) + (range ? " " + interval_text(*range) : "") : "&ndash;");
+        }
       }
-    out += table_html({"metric", "value", any_interval ? "interval" : "interval (none in the file)", "as reported"},
-                      rows, "metrics");
+    std::vector<std::string> head{"metric", "value", any_interval ? "interval" : "interval (none in the file)",
+                                  "as reported"};
+    if (yardstick) head.push_back("training data: mean [range] of " + format_number(draws["draws"].get<double>()) + " draws");
+    out += table_html(head, rows, "metrics");
+    if (yardstick)
+      out += "<p class=\"hint\">Training data: random draws of as many training sequences as there are samples, "
+             "scored against the same references: what reproducing the training data scores at this set size.</p>";
     out += "<p class=\"hint\">MMD: lower is better (distance units of the normalised space). COV: share of "
            "reference sequences that are some sample's nearest, higher is better. 1-NNA: leave-one-out 1-NN "
            "accuracy of samples against references, 50% is ideal.</p>";

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   bool emd = false;
   int64_t frames = 0;
   double emd_epsilon = 1e-5, confidence = 0.95;
-  int64_t bootstrap = 1000;
+  int64_t bootstrap = 1000, train_draws = 0;
   prog.app().add_option("--generated", generated, "Generated sequences: folder of .anime or manifest.tsv")->required();
   prog.app().add_option("--reference", reference, "Reference sequences: folder of .anime or manifest.tsv")->required();
   prog.app().add_option("--train", train, "Training sequences, for the nearest-training-sequence (copy) report");
@@ -43,6 +43,12 @@ int main(int argc, char** argv) {
       .add_option("--confidence", confidence, "Level of the confidence intervals")
       ->check(CLI::Range(0.5, 0.999))
       ->capture_default_str();
+  prog.app()
+      .add_option("--train-draws", train_draws,
+                  "With --train: also score this many random draws of training sequences (as many as the samples) "
+                  "against the references: what reproducing the training data scores at this set size (0: none)")
+      ->check(CLI::Range(int64_t(0), int64_t(100000)))
+      ->capture_default_str();
   dnf::cli::PresetOptions opts(prog, "evaluate", dnf::metrics::evaluate_keys());
   prog.add_output("Output JSON ('-' = stdout)");
   prog.add_force();
@@ -58,6 +64,8 @@ int main(int argc, char** argv) {
     opt.emd_epsilon = emd_epsilon;
     opt.bootstrap = bootstrap;
     opt.confidence = confidence;
+    opt.train_draws = train_draws;
+    if (train_draws > 0 && train.empty()) throw dnf::UsageError("--train-draws needs --train");
     const std::string out = prog.common().output;
     if (out != "-") dnf::io::check_output_path(out, prog.common().force);
     const auto gen = dnf::metrics::load_set(dnf::metrics::list_sequences(generated, split), opt, "generated");
@@ -68,7 +76,8 @@ int main(int argc, char** argv) {
     nlohmann::json config = cfg;
     config.update({{"generated", generated}, {"reference", reference}, {"train", train}, {"split", split},
                    {"train_split", train_split}, {"frames", frames}, {"emd", emd}, {"emd_epsilon", emd_epsilon},
-                   {"bootstrap", bootstrap}, {"confidence", confidence}});
+                   {"bootstrap", bootstrap}, {"confidence", confidence},
+                   {"train_draws", train_draws}});
     const nlohmann::json doc = dnf::formats::metrics_document(j, prog.provenance("", config));
     const std::string text = doc.dump(2) + "\n";
     if (out == "-") std::cout << text << std::flush;  // JSON is text: fine on a terminal

@@ -33,6 +33,12 @@ for name in ("MMD-CD", "COV-CD", "1-NNA-CD"):
 assert m["MMD-CD"] >= 0, m["MMD-CD"]
 assert 0 <= m["COV-CD"] <= 1 and 0 <= m["1-NNA-CD"] <= 1, (m["COV-CD"], m["1-NNA-CD"])
 assert m["counts"]["generated"] == 2 and m["counts"]["reference"] >= 1, m["counts"]
+# The training-data yardstick: 200 draws of 2 training sequences, scored like the samples.
+d = m["train_draws"]
+assert d["draws"] == 200 and d["size"] == 2, d
+for name in ("MMD-CD", "COV-CD", "1-NNA-CD", "amplitude_ratio"):
+    lo, hi = d[name]["range"]
+    assert math.isfinite(d[name]["mean"]) and lo <= d[name]["mean"] <= hi, (name, d[name])
 PY
 }
 
@@ -117,12 +123,19 @@ PY
     grep -q "^| $row |" "$RUN/ablation.md" || fail "no row $row: $(cat "$RUN/ablation.md")"
     [[ "$output" == *"| $row |"* ]] || fail "row $row not printed"
   done
-  [ "$(wc -l <"$RUN/ablation.csv")" -eq 4 ]
+  # Beside the runs, the training-data yardstick (evaluate --train-draws): its own last row.
+  grep -q "^| training data (200 draws) |" "$RUN/ablation.md" || fail "no yardstick row: $(cat "$RUN/ablation.md")"
+  [ "$(wc -l <"$RUN/ablation.csv")" -eq 5 ]
   python3 - "$RUN/ablation.json" <<'PY'
 import json, math, sys
 t = json.load(open(sys.argv[1]))
 rows = {r["name"]: r for r in t["rows"]}
-assert set(rows) == {"latent", "dict-no-ft", "DNF"}, rows.keys()
+assert set(rows) == {"latent", "dict-no-ft", "DNF", "training data (200 draws)"}, rows.keys()
+yard = rows.pop("training data (200 draws)")
+assert yard["baseline"] and yard["draws"] == 200 and "reconstruction" not in yard, yard
+for m in ("MMD-CD", "COV-CD", "1-NNA-CD"):
+    lo, hi = yard["intervals"][m]
+    assert lo <= yard["metrics"][m] <= hi, (m, yard)
 for name, r in rows.items():
     for m in ("MMD-CD", "COV-CD", "1-NNA-CD"):
         v = r["metrics"][m]

@@ -105,6 +105,53 @@ TEST(Evaluate, IdenticalSetsAndFarApartSets) {
   EXPECT_EQ(c["per_sample"][2]["nearest_train_cd"].get<double>(), 0.0);
 }
 
+TEST(Evaluate, TrainDrawsScoreTheTrainingDataAsIfItWereTheSamples) {
+  std::vector<dnf::MeshSequence> a;
+  std::vector<std::string> names, paths;
+  for (int i = 0; i < 6; ++i) {
+    a.push_back(stretched(breathing_sphere(1.0f, 0.05f * i), 1.0f + 0.3f * i));
+    names.push_back("s" + std::to_string(i));
+    paths.push_back("s" + std::to_string(i) + ".anime");
+  }
+  EvaluateOptions opt;
+  opt.points = 128;
+  opt.bootstrap = 0;
+  opt.train_draws = 50;
+  const PreparedSet ref = prepare_set(a, names, paths, opt);
+  // Training set = the references, 6 samples: every draw is the whole reference set, a copy.
+  const auto j = evaluate_sets(ref, ref, ref, opt);
+  const auto& d = j["train_draws"];
+  ASSERT_TRUE(d.contains("draws")) << d.dump();
+  EXPECT_EQ(d["draws"], 50);
+  EXPECT_EQ(d["size"], 6);
+  EXPECT_EQ(d["MMD-CD"]["mean"].get<double>(), 0.0);
+  EXPECT_EQ(d["COV-CD"]["mean"].get<double>(), 1.0);
+  EXPECT_EQ(d["1-NNA-CD"]["mean"].get<double>(), 0.0);
+  EXPECT_EQ(d["COV-CD"]["sd"].get<double>(), 0.0);
+  EXPECT_NEAR(d["amplitude_ratio"]["mean"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(d["step_ratio"]["mean"].get<double>(), 1.0, 1e-12);
+  // Three samples: each draw is 3 of the 6 references exactly, so it covers exactly half of them,
+  // and which half changes from draw to draw (MMD moves, COV does not).
+  std::vector<dnf::MeshSequence> three(a.begin(), a.begin() + 3);
+  const PreparedSet gen3 = prepare_set(three, {"g0", "g1", "g2"}, {"g0", "g1", "g2"}, opt);
+  const auto k = evaluate_sets(gen3, ref, ref, opt);
+  EXPECT_EQ(k["train_draws"]["size"], 3);
+  EXPECT_EQ(k["train_draws"]["COV-CD"]["mean"].get<double>(), 0.5);
+  EXPECT_EQ(k["train_draws"]["COV-CD"]["sd"].get<double>(), 0.0);
+  EXPECT_GT(k["train_draws"]["MMD-CD"]["sd"].get<double>(), 0.0);
+  const auto range = k["train_draws"]["MMD-CD"]["range"];
+  EXPECT_LE(range[0].get<double>(), k["train_draws"]["MMD-CD"]["mean"].get<double>());
+  EXPECT_GE(range[1].get<double>(), k["train_draws"]["MMD-CD"]["mean"].get<double>());
+  // The same seed gives the same draws.
+  EXPECT_EQ(evaluate_sets(gen3, ref, ref, opt)["train_draws"], k["train_draws"]);
+  // Fewer training sequences than samples: no draw of that size, said so, not an error.
+  const auto s = evaluate_sets(ref, ref, gen3, opt);
+  EXPECT_TRUE(s["train_draws"].contains("skipped")) << s["train_draws"].dump();
+  // Without the option there is no baseline.
+  opt.train_draws = 0;
+  EXPECT_FALSE(evaluate_sets(gen3, ref, ref, opt).contains("train_draws"));
+}
+
 TEST(Evaluate, SameDistributionGivesOneNnaNearHalf) {
   // Two independent draws of the same family: 1-NNA should sit near 50% (loose bound: 24+24 items).
   auto draw = [](uint64_t seed) {

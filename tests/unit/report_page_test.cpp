@@ -143,6 +143,21 @@ TEST(ReportMetrics, TableHasEveryDistanceAndTheIntervals) {
   EXPECT_LT(html.find("MMD-CD"), html.find("MMD-EMD"));  // Chamfer first
 }
 
+TEST(ReportMetrics, TrainingDataYardstickIsAColumn) {
+  const json m = json::parse(R"({"format": "dnf.metrics", "MMD-CD": 0.0123, "COV-CD": 0.5, "1-NNA-CD": 0.75,
+      "train_draws": {"draws": 200, "size": 4, "MMD-CD": {"mean": 0.0078, "sd": 0.001, "range": [0.0056, 0.0108]},
+                      "COV-CD": {"mean": 0.579, "sd": 0.07, "range": [0.4545, 0.7273]}}})");
+  const std::string html = metrics_html(m);
+  EXPECT_NE(html.find("training data: mean [range] of 200 draws"), std::string::npos) << html;
+  EXPECT_NE(html.find("0.579 [0.4545, 0.7273]"), std::string::npos) << html;
+  EXPECT_EQ(html.find("<h4>train_draws</h4>"), std::string::npos);  // shown in the table, not listed again
+  // A metric the yardstick lacks gets a dash; a file without it has no such column.
+  EXPECT_NE(html.find("&ndash;"), std::string::npos);
+  json plain = m;
+  plain.erase("train_draws");
+  EXPECT_EQ(metrics_html(plain).find("training data"), std::string::npos);
+}
+
 TEST(ReportMetrics, SaysWhenTheFileHasNoMetrics) {
   EXPECT_NE(metrics_html(json::parse(R"({"format": "dnf.metrics"})")).find("no MMD / COV / 1-NNA"), std::string::npos);
 }
