@@ -1,6 +1,7 @@
-// DDIM (eta = 0) and sliding-window out-painting.
+// DDIM (eta = 0, or with fresh noise each step) and sliding-window out-painting.
 #include "common/diffusion/ddim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -11,6 +12,38 @@ torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch
   // eps written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the same as the paper's form, better rounded.
   auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
   return std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
+}
+
+double ddim_sigma(const Schedule& s, int64_t t, int64_t t_prev, double eta) {
+  if (eta <= 0 || t_prev < 0) return 0.0;
+  const double ab = s.abar(t), ab_prev = s.abar(t_prev);
+  return eta * std::sqrt((1.0 - ab_prev) / (1.0 - ab)) * std::sqrt(std::max(0.0, 1.0 - ab / ab_prev));
+}
+
+torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev,
+                        double eta, const torch::Tensor& z) {
+  const double sigma = ddim_sigma(s, t, t_prev, eta);
+  if (sigma == 0.0) return ddim_step(s, x_t, x0, t, t_prev);
+  const double ab = s.abar(t), ab_prev = s.abar(t_prev);
+  auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
+  return std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1.0 - ab_prev - sigma * sigma)) * eps + sigma * z;
+}
+
+torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
+                          const std::vector<int64_t>& steps, double eta, std::vector<torch::Generator>& gens) {
+  if (eta <= 0) return ddim_sample(s, net, noise, steps);
+  if (steps.empty()) throw std::invalid_argument("DDIM needs at least one step");
+  torch::NoGradGuard no_grad;
+  std::vector<int64_t> item(noise.sizes().begin() + 1, noise.sizes().end());
+  torch::Tensor x = noise;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    const int64_t t = steps[i];
+    const int64_t t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
+    const torch::Tensor x0 = net(x, t);
+    x = t_prev < 0 ? ddim_step(s, x, x0, t, t_prev)
+                   : ddim_step(s, x, x0, t, t_prev, eta, per_item_noise(gens, item).to(noise.device()));
+  }
+  return x;
 }
 
 torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
@@ -37,7 +70,13 @@ const char* context_mode_name(ContextMode m) { return m == ContextMode::clean ? 
 
 torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
-                              std::vector<torch::Generator>& gens, ContextMode mode, const OutpaintTrace* trace) {
+                              std::vector<torch::Generator>& gens, ContextMode mode, const OutpaintTrace* trace,
+                              double eta) {
+  // One step; with eta > 0 fresh noise for the whole window from gens (not on the last step).
+  auto step = [&](const torch::Tensor& x, const torch::Tensor& x0, int64_t t, int64_t t_prev) {
+    if (eta <= 0 || t_prev < 0) return ddim_step(s, x, x0, t, t_prev);
+    return ddim_step(s, x, x0, t, t_prev, eta, per_item_noise(gens, {x.size(1), dim}));
+  };
   if (frames < 1) throw std::invalid_argument("at least one frame is needed");
   if (frames > window && (context < 0 || context >= window))
     throw std::invalid_argument("the out-painting context must be in [0, window)");
@@ -48,7 +87,7 @@ torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int6
   for (size_t i = 0; i < steps.size(); ++i) {
     const int64_t t = steps[i], t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
     if (trace && trace->on_step) trace->on_step(0, t, x);
-    x = ddim_step(s, x, net(x, t, 0), t, t_prev);
+    x = step(x, net(x, t, 0), t, t_prev);
   }
   std::vector<torch::Tensor> out{x.slice(1, 0, std::min(window, frames))};
   int64_t have = std::min(window, frames);
@@ -65,7 +104,7 @@ torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int6
       const torch::Tensor ctx_t = clean ? ctx : s.q_sample(ctx, t, per_item_noise(gens, {context, dim}));
       w = torch::cat({ctx_t, w.slice(1, context, window)}, 1);
       if (trace && trace->on_step) trace->on_step(pass, t, w);
-      w = ddim_step(s, w, net(w, t, clean), t, t_prev);
+      w = step(w, net(w, t, clean), t, t_prev);
     }
     const int64_t keep = std::min(fresh, frames - have);
     out.push_back(w.slice(1, context, context + keep));

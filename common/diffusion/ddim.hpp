@@ -1,4 +1,4 @@
-// Deterministic DDIM sampling (eta = 0, supplement sec. 1.3) over any descending subset of the diffusion
+// DDIM sampling (deterministic, eta = 0, as supplement sec. 1.3; or with eta > 0 fresh noise each step) over any descending subset of the diffusion
 // steps, and the sliding-window out-painting that makes motion windows longer than the model's.
 #pragma once
 #include <cstdint>
@@ -17,10 +17,22 @@ using Denoiser = std::function<torch::Tensor(const torch::Tensor& x_t, int64_t t
 // One DDIM step from t to t_prev (t_prev = -1: the clean end point) given the prediction x0:
 // eps = (x_t / sqrt(abar_t) - x0) / sqrt(1/abar_t - 1); x_prev = sqrt(abar_prev) x0 + sqrt(1 - abar_prev) eps.
 torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev);
+// The generalised step (DDIM paper eq. 12): sigma = eta sqrt((1 - abar_prev) / (1 - abar_t))
+// sqrt(1 - abar_t / abar_prev); x_prev = sqrt(abar_prev) x0 + sqrt(1 - abar_prev - sigma^2) eps + sigma z.
+// eta 0 is the step above; eta 1 with every step is DDPM's ancestral sampler. z: fresh N(0, 1)
+// noise of x_t's shape (unused when sigma is 0: the last step, or eta 0).
+torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev,
+                        double eta, const torch::Tensor& z);
+// sigma of that step.
+double ddim_sigma(const Schedule& s, int64_t t, int64_t t_prev, double eta);
 
 // Walks `steps` (descending, as Schedule::strided) from x_T = `noise` to x0.
 torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
                           const std::vector<int64_t>& steps);
+// With eta > 0: each step's fresh noise from `gens` (one generator per batch row, drawn after the
+// starting noise), moved to the noise's device.
+torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
+                          const std::vector<int64_t>& steps, double eta, std::vector<torch::Generator>& gens);
 
 // Draws noise of `item_shape` for each of `count` items from per-item generators, (count, ...).
 torch::Tensor per_item_noise(std::vector<torch::Generator>& gens, const std::vector<int64_t>& item_shape);
@@ -58,7 +70,7 @@ using WindowDenoiser = std::function<torch::Tensor(const torch::Tensor& x_t, int
 torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,
                               std::vector<torch::Generator>& gens, ContextMode mode,
-                              const OutpaintTrace* trace = nullptr);
+                              const OutpaintTrace* trace = nullptr, double eta = 0);
 // The paper's procedure (ContextMode::renoise) with a plain denoiser.
 torch::Tensor outpaint_sample(const Schedule& s, const Denoiser& net, int64_t window, int64_t dim,
                               int64_t frames, int64_t context, const std::vector<int64_t>& steps,

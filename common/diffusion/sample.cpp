@@ -69,7 +69,7 @@ SampleReport sample(const SampleJob& job) {
       Denoiser net = [&](const torch::Tensor& x, int64_t t) {
         return sp.net->forward(x, torch::full({x.size(0)}, t, torch::kLong).to(device));
       };
-      auto z = ddim_sample(sch, net, per_item_noise(gens, {D}).to(device), steps);
+      auto z = ddim_sample(sch, net, per_item_noise(gens, {D}).to(device), steps, job.eta, gens);
       parts.push_back(st.invert(z).to(torch::kCPU));
     }
     shape_features = torch::cat(parts, 0);
@@ -118,7 +118,7 @@ SampleReport sample(const SampleJob& job) {
       return mp.net->forward(x.to(device), tt.to(device), cond).to(torch::kCPU);
     };
     // Noise is drawn on the CPU (same numbers on every device); the windows live on the CPU.
-    auto z = outpaint_sample(sch, net, W, Dm, job.frames, job.context, steps, gens, mode);
+    auto z = outpaint_sample(sch, net, W, Dm, job.frames, job.context, steps, gens, mode, nullptr, job.eta);
     parts.push_back(st.invert(z.to(device)).to(torch::kCPU));
   }
   torch::Tensor motion_features = torch::cat(parts, 0).contiguous();  // (N, T, Dm)

@@ -68,6 +68,7 @@ TrainReport train_motion_prior(const TrainJob& job);
 struct SampleJob {
   std::string shape_prior, motion_prior, output;
   int64_t count = 4, frames = 16, steps = 50, context = 2, batch = 64;
+  double eta = 0;  // DDIM stochasticity (0: deterministic, the paper; 1: DDPM-like)
   std::string precision = "fp32";  // of the priors' matrix products: fp32 | bf16 | auto
   // How out-painting fills the context slots: "renoise" (supplement sec. 1.3), "clean" (needs a prior trained
   // with --context-training > 0) or "auto" (clean when the prior was trained for it).

@@ -30,6 +30,11 @@ int main(int argc, char** argv) {
                   "Out-painting context: renoise (supplement sec. 1.3: noised to each step), clean (priors trained with "
                   "--context-training), auto (clean when the prior allows it)")
       ->capture_default_str();
+  prog.app()
+      .add_option("--eta", job.eta,
+                  "DDIM stochasticity: 0 = deterministic (the paper), 1 = fresh noise each step as DDPM's sampler")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   prog.add_output("Generated features to write");
   prog.add_force();
   prog.add_seed(1);
@@ -52,6 +57,7 @@ int main(int argc, char** argv) {
     config["shapes"] = job.shapes;
     config["names"] = job.names;
     config["context_mode"] = job.context_mode;
+    config["eta"] = job.eta;
     job.config = config;
     const auto rep = dnf::diffusion::sample(job);
     char buf[160];

@@ -252,3 +252,52 @@ TEST(DiffusionOutpaint, CleanContextContinuesEveryWindowWithAnExactDenoiser) {
   // The contrast that makes the clean mode worth having (SPEC's procedure with a perfect model).
   EXPECT_GT(max(renoise.first), 1.5 * max(renoise.second));
 }
+
+TEST(DiffusionDdim, EtaOneGivesTheDdpmPosteriorSpread) {
+  const auto s = Schedule::linear(500, 1e-4, 0.02);
+  for (int64_t t : {1, 10, 250, 499}) {
+    const double expect = std::sqrt(s.beta[t] * (1 - s.alpha_bar[t - 1]) / (1 - s.alpha_bar[t]));
+    EXPECT_NEAR(ddim_sigma(s, t, t - 1, 1.0), expect, 1e-12) << t;
+    EXPECT_NEAR(ddim_sigma(s, t, t - 1, 0.5), 0.5 * expect, 1e-12) << t;
+    EXPECT_EQ(ddim_sigma(s, t, t - 1, 0.0), 0.0);
+  }
+  EXPECT_EQ(ddim_sigma(s, 3, -1, 1.0), 0.0);  // the last step adds no noise
+  auto x = torch::tensor({0.3, -1.2}, torch::kDouble), x0 = torch::tensor({0.5, 0.1}, torch::kDouble);
+  EXPECT_TRUE(torch::equal(ddim_step(s, x, x0, 30, 20, 0.0, torch::ones({2}, torch::kDouble)), ddim_step(s, x, x0, 30, 20)));
+}
+
+TEST(DiffusionDdim, StochasticStepsKeepTheForwardMarginalsAndEndAtX0) {
+  // With an exact denoiser every intermediate x_t must be distributed as q(x_t | x0) for any eta:
+  // (x_t - sqrt(ab) x0) / sqrt(1 - ab) ~ N(0, 1) (a wrong noise split would shrink or blow it up).
+  const auto s = Schedule::linear(500, 1e-4, 0.02);
+  const int64_t n = 4000;
+  auto gen = make_generator(9);
+  auto x0 = torch::randn({n, 1}, gen, torch::kFloat).to(torch::kDouble);
+  std::vector<torch::Generator> gens;
+  for (int64_t i = 0; i < n; ++i) gens.push_back(make_generator(100 + i));
+  const auto steps = s.strided(20);
+  for (double eta : {0.5, 1.0}) {
+    int checked = 0;
+    Denoiser oracle = [&](const torch::Tensor& xt, int64_t t) {
+      const auto z = (xt - std::sqrt(s.abar(t)) * x0) / std::sqrt(1 - s.abar(t));
+      EXPECT_NEAR(z.mean().item<double>(), 0.0, 0.06) << "eta " << eta << " step " << t;
+      EXPECT_NEAR(z.var().item<double>(), 1.0, 0.08) << "eta " << eta << " step " << t;
+      ++checked;
+      return x0;
+    };
+    auto start = per_item_noise(gens, {1}).to(torch::kDouble);
+    const auto x_T = s.q_sample(x0, steps.front(), start);
+    const auto out = ddim_sample(s, oracle, x_T, steps, eta, gens);
+    EXPECT_EQ(checked, int(steps.size()));
+    EXPECT_TRUE(torch::allclose(out, x0, 1e-6, 1e-6)) << eta;
+  }
+  // Fresh noise was drawn: the path differs from the deterministic one (which stays on one eps).
+  const auto eps = torch::randn({n, 1}, gen, torch::kFloat).to(torch::kDouble);
+  double drift = 0;
+  Denoiser watch = [&](const torch::Tensor& xt, int64_t t) {
+    drift = std::max(drift, (xt - s.q_sample(x0, t, eps)).abs().max().item<double>());
+    return x0;
+  };
+  ddim_sample(s, watch, s.q_sample(x0, steps.front(), eps), steps, 1.0, gens);
+  EXPECT_GT(drift, 0.1);
+}
