@@ -57,6 +57,7 @@ json compare_runs(const std::vector<RunRow>& runs) {
       if (m.contains("intervals") && m["intervals"].contains(c.key)) row["intervals"][c.key] = m["intervals"][c.key];
     }
     row["counts"] = m.value("counts", json::object());
+    if (m.contains("spread")) row["spread"] = m["spread"];
     if (m.contains("motion")) {
       row["amplitude_ratio"] = m["motion"].value("amplitude_ratio", 0.0);
       row["step_ratio"] = m["motion"].value("step_ratio", 0.0);
@@ -136,6 +137,12 @@ std::string recon(const json& row, const std::string& kind) {
 }
 
 std::string ratio(const json& row, const char* key) { return row.contains(key) ? fmt(row[key].get<double>(), 2) : ""; }
+// "15 (20.1)": distinct nearest training sequences, and the mean for draws from the training set.
+std::string spread(const json& row) {
+  if (!row.contains("spread")) return "";
+  return std::to_string(row["spread"].value("distinct_nearest_train", int64_t(0))) + " (" +
+         fmt(row["spread"].value("expected_for_training_draws", 0.0), 1) + ")";
+}
 std::string percent(const json& row, const char* key) {
   return row.contains(key) ? fmt(row[key].get<double>() * 100, 0) + "%" : "";
 }
@@ -144,14 +151,14 @@ std::string percent(const json& row, const char* key) {
 std::string comparison_markdown(const json& t) {
   std::string s = "| method |";
   for (const auto& k : t["metrics"]) s += " " + std::string(column(k).label) + " |";
-  s += " shape recon. | motion recon. | amplitude / ref | step / ref | one component |\n|---|";
-  for (size_t i = 0; i < t["metrics"].size() + 5; ++i) s += "---|";
+  s += " shape recon. | motion recon. | amplitude / ref | step / ref | one component | nearest training seqs. |\n|---|";
+  for (size_t i = 0; i < t["metrics"].size() + 6; ++i) s += "---|";
   s += "\n";
   for (const auto& r : t["rows"]) {
     s += "| " + r["name"].get<std::string>() + " |";
     for (const auto& k : t["metrics"]) s += " " + cell(r, k, true) + " |";
     s += " " + recon(r, "shape") + " | " + recon(r, "motion") + " | " + ratio(r, "amplitude_ratio") + " | " +
-         ratio(r, "step_ratio") + " | " + percent(r, "one_component") + " |\n";
+         ratio(r, "step_ratio") + " | " + percent(r, "one_component") + " | " + spread(r) + " |\n";
   }
   const json& first = t["rows"][0];
   for (const auto& r : t["rows"])
@@ -165,7 +172,9 @@ std::string comparison_markdown(const json& t) {
          std::to_string(first["counts"].value("reference", 0)) +
          " reference sequences; [lo, hi] = 95% bootstrap interval; reconstruction = the dictionary's mean error "
          "on its training instances (shape: clamped SDF L1 / clamp; motion: position L1); one component = the "
-         "generated meshes that are one connected component.\n";
+         "generated meshes that are one connected component; nearest training seqs. = distinct training "
+         "sequences that are some sample's nearest (in brackets: the mean for as many draws from the training "
+         "set; far fewer = the samples bunch).\n";
   std::string apart;
   for (auto it = t["separated"].begin(); it != t["separated"].end(); ++it)
     for (const auto& p : it.value())
@@ -183,7 +192,8 @@ std::string comparison_csv(const json& t) {
     const std::string key = k;
     s += "," + key + "," + key + "_lo," + key + "_hi";
   }
-  s += ",shape_reconstruction,motion_reconstruction,amplitude_ratio,step_ratio,one_component\n";
+  s += ",shape_reconstruction,motion_reconstruction,amplitude_ratio,step_ratio,one_component,distinct_nearest_train,"
+       "expected_for_training_draws\n";
   auto num = [](const json& v) { return fmt(v.get<double>(), 8); };
   for (const auto& r : t["rows"]) {
     s += r["name"].get<std::string>();
@@ -200,7 +210,13 @@ std::string comparison_csv(const json& t) {
     };
     auto value = [&](const char* key) { return r.contains(key) ? num(r[key]) : std::string(); };
     s += "," + q("shape") + "," + q("motion") + "," + value("amplitude_ratio") + "," + value("step_ratio") + "," +
-         value("one_component") + "\n";
+         value("one_component") + ",";
+    if (r.contains("spread"))
+      s += std::to_string(r["spread"].value("distinct_nearest_train", int64_t(0))) + "," +
+           num(r["spread"].value("expected_for_training_draws", json(0.0)));
+    else
+      s += ",";
+    s += "\n";
   }
   return s;
 }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include "common/cli/program.hpp"
@@ -398,6 +399,18 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
                     {"step", ref.motion[j].step},
                     {"components", ref.motion[j].components}});
   out["references"] = refs;
+  if (train.size() > 0) {
+    // How many training sequences the samples spread over: distinct nearest ones, against what
+    // n draws from the T training sequences with replacement give on average, T (1 - (1 - 1/T)^n).
+    std::set<std::string> distinct;
+    for (const auto& e : per) distinct.insert(e["nearest_train"].get<std::string>());
+    const double nt = double(train.size()), ng = double(gen.size());
+    out["spread"] = {{"distinct_nearest_train", distinct.size()},
+                     {"expected_for_training_draws", nt * (1.0 - std::pow(1.0 - 1.0 / nt, ng))},
+                     {"definition", "distinct training sequences that are some sample's nearest, and the mean of "
+                                    "that count for as many draws from the training set with replacement: far "
+                                    "fewer means the samples bunch on a few training sequences"}};
+  }
   if (train.size() > 0)
     out["copy_report"] = {{"threshold_cd", threshold},
                           {"threshold", "smallest Chamfer distance from any reference to any training sequence"},

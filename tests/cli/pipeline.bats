@@ -36,6 +36,8 @@ assert m["counts"]["generated"] == 2 and m["counts"]["reference"] >= 1, m["count
 # The training-data yardstick: 200 draws of 2 training sequences, scored like the samples.
 d = m["train_draws"]
 assert d["draws"] == 200 and d["size"] == 2, d
+sp = m["spread"]
+assert 1 <= sp["distinct_nearest_train"] <= 2 and 1 <= sp["expected_for_training_draws"] <= 2, sp
 for name in ("MMD-CD", "COV-CD", "1-NNA-CD", "amplitude_ratio"):
     lo, hi = d[name]["range"]
     assert math.isfinite(d[name]["mean"]) and lo <= d[name]["mean"] <= hi, (name, d[name])

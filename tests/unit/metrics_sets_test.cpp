@@ -101,6 +101,13 @@ TEST(Evaluate, IdenticalSetsAndFarApartSets) {
   const PreparedSet test = prepare_set(held_out, names, paths, opt);
   const auto c = evaluate_sets(same, test, ref, opt);
   EXPECT_EQ(c["copy_report"]["likely_copies"], 6);
+  // Six samples that copy six distinct training sequences spread over all six; six draws from
+  // six with replacement reach 6 (1 - (5/6)^6) = 3.99 on average.
+  EXPECT_EQ(c["spread"]["distinct_nearest_train"], 6);
+  EXPECT_NEAR(c["spread"]["expected_for_training_draws"].get<double>(), 6 * (1 - std::pow(5.0 / 6.0, 6)), 1e-12);
+  // Six copies of one training sequence bunch on it.
+  const PreparedSet one = prepare_set(std::vector<dnf::MeshSequence>(6, a[2]), names, paths, opt);
+  EXPECT_EQ(evaluate_sets(one, test, ref, opt)["spread"]["distinct_nearest_train"], 1);
   EXPECT_EQ(c["per_sample"][2]["nearest_train"], "s2");
   EXPECT_EQ(c["per_sample"][2]["nearest_train_cd"].get<double>(), 0.0);
 }
