@@ -7,11 +7,18 @@
 
 namespace dnf::diffusion {
 
+namespace {
+// The noise a prediction x0 implies at step t, written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the
+// same as the paper's form, better rounded.
+torch::Tensor implied_eps(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t) {
+  const double ab = s.abar(t);
+  return (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
+}
+}  // namespace
+
 torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch::Tensor& x0, int64_t t, int64_t t_prev) {
-  const double ab = s.abar(t), ab_prev = s.abar(t_prev);
-  // eps written as (x_t - sqrt(ab) x0) / sqrt(1 - ab): the same as the paper's form, better rounded.
-  auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
-  return std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * eps;
+  const double ab_prev = s.abar(t_prev);
+  return std::sqrt(ab_prev) * x0 + std::sqrt(1.0 - ab_prev) * implied_eps(s, x_t, x0, t);
 }
 
 double ddim_sigma(const Schedule& s, int64_t t, int64_t t_prev, double eta) {
@@ -24,39 +31,43 @@ torch::Tensor ddim_step(const Schedule& s, const torch::Tensor& x_t, const torch
                         double eta, const torch::Tensor& z) {
   const double sigma = ddim_sigma(s, t, t_prev, eta);
   if (sigma == 0.0) return ddim_step(s, x_t, x0, t, t_prev);
-  const double ab = s.abar(t), ab_prev = s.abar(t_prev);
-  auto eps = (x_t - std::sqrt(ab) * x0) / std::sqrt(1.0 - ab);
-  return std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1.0 - ab_prev - sigma * sigma)) * eps + sigma * z;
+  const double ab_prev = s.abar(t_prev);
+  return std::sqrt(ab_prev) * x0 + std::sqrt(std::max(0.0, 1.0 - ab_prev - sigma * sigma)) * implied_eps(s, x_t, x0, t) +
+         sigma * z;
 }
 
-torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
-                          const std::vector<int64_t>& steps, double eta, std::vector<torch::Generator>& gens) {
-  if (eta <= 0) return ddim_sample(s, net, noise, steps);
+namespace {
+// One step of a walk: deterministic, or (sigma > 0) with fresh noise of `item` per batch row
+// drawn from gens, on x's device. No noise is drawn for a deterministic step.
+torch::Tensor walk_step(const Schedule& s, const torch::Tensor& x, const torch::Tensor& x0, int64_t t, int64_t t_prev,
+                        double eta, std::vector<torch::Generator>* gens, const std::vector<int64_t>& item) {
+  if (ddim_sigma(s, t, t_prev, eta) == 0.0) return ddim_step(s, x, x0, t, t_prev);
+  return ddim_step(s, x, x0, t, t_prev, eta, per_item_noise(*gens, item).to(x.device()));
+}
+
+torch::Tensor walk(const Schedule& s, const Denoiser& net, const torch::Tensor& noise, const std::vector<int64_t>& steps,
+                   double eta, std::vector<torch::Generator>* gens) {
   if (steps.empty()) throw std::invalid_argument("DDIM needs at least one step");
   torch::NoGradGuard no_grad;
-  std::vector<int64_t> item(noise.sizes().begin() + 1, noise.sizes().end());
+  const std::vector<int64_t> item(noise.sizes().begin() + 1, noise.sizes().end());
   torch::Tensor x = noise;
   for (size_t i = 0; i < steps.size(); ++i) {
     const int64_t t = steps[i];
     const int64_t t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
-    const torch::Tensor x0 = net(x, t);
-    x = t_prev < 0 ? ddim_step(s, x, x0, t, t_prev)
-                   : ddim_step(s, x, x0, t, t_prev, eta, per_item_noise(gens, item).to(noise.device()));
+    x = walk_step(s, x, net(x, t), t, t_prev, eta, gens, item);
   }
   return x;
+}
+}  // namespace
+
+torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
+                          const std::vector<int64_t>& steps, double eta, std::vector<torch::Generator>& gens) {
+  return walk(s, net, noise, steps, eta, &gens);
 }
 
 torch::Tensor ddim_sample(const Schedule& s, const Denoiser& net, const torch::Tensor& noise,
                           const std::vector<int64_t>& steps) {
-  if (steps.empty()) throw std::invalid_argument("DDIM needs at least one step");
-  torch::NoGradGuard no_grad;
-  torch::Tensor x = noise;
-  for (size_t i = 0; i < steps.size(); ++i) {
-    const int64_t t = steps[i];
-    const int64_t t_prev = i + 1 < steps.size() ? steps[i + 1] : -1;
-    x = ddim_step(s, x, net(x, t), t, t_prev);
-  }
-  return x;
+  return walk(s, net, noise, steps, 0.0, nullptr);
 }
 
 torch::Tensor per_item_noise(std::vector<torch::Generator>& gens, const std::vector<int64_t>& item_shape) {
@@ -74,8 +85,7 @@ torch::Tensor outpaint_sample(const Schedule& s, const WindowDenoiser& net, int6
                               double eta) {
   // One step; with eta > 0 fresh noise for the whole window from gens (not on the last step).
   auto step = [&](const torch::Tensor& x, const torch::Tensor& x0, int64_t t, int64_t t_prev) {
-    if (eta <= 0 || t_prev < 0) return ddim_step(s, x, x0, t, t_prev);
-    return ddim_step(s, x, x0, t, t_prev, eta, per_item_noise(gens, {x.size(1), dim}));
+    return walk_step(s, x, x0, t, t_prev, eta, &gens, {x.size(1), dim});
   };
   if (frames < 1) throw std::invalid_argument("at least one frame is needed");
   if (frames > window && (context < 0 || context >= window))

@@ -200,20 +200,35 @@ void add_metrics(json& out, const std::string& suffix, const DistanceMatrix& sr,
   if (keep) *keep = mc;
 }
 
+// Mean amplitude and step and the one-component fraction of a set's sequences.
+json motion_summary(const std::vector<MotionStats>& motion) {
+  double a = 0, st = 0;
+  int64_t one = 0;
+  for (const auto& m : motion) {
+    a += m.amplitude;
+    st += m.step;
+    one += m.components == 1;
+  }
+  const double n = std::max<double>(1, double(motion.size()));
+  return json{{"amplitude", a / n}, {"step", st / n}, {"one_component", double(one) / n}};
+}
+
+// generated / reference, 0 when the reference is 0.
+double motion_ratio(const json& generated, const json& reference, const char* key) {
+  const double r = reference[key].get<double>();
+  return r > 0 ? generated[key].get<double>() / r : 0.0;
+}
+
 // The training-data baseline: `draws` random subsets (without replacement) of `n` training
 // sequences each, scored against every reference as if they were the samples. tr: train x
-// reference, tt: train x train, rr: reference x reference.
+// reference, tt: train x train, rr: reference x reference; ref_motion: the references'
+// motion_summary.
 json train_draw_baseline(const DistanceMatrix& tr, const DistanceMatrix& tt, const DistanceMatrix& rr,
-                         const PreparedSet& train, const PreparedSet& ref, int64_t n, const EvaluateOptions& opt) {
+                         const PreparedSet& train, const json& ref_motion, int64_t n, const EvaluateOptions& opt) {
   const int64_t draws = opt.train_draws, nt = tr.rows;
   std::vector<double> mmd(draws), cov(draws), nna(draws), amp(draws), step(draws), one(draws);
-  std::vector<int64_t> refs(static_cast<size_t>(ref.size()));
+  std::vector<int64_t> refs(static_cast<size_t>(rr.rows));
   std::iota(refs.begin(), refs.end(), 0);
-  double ref_amp = 0, ref_step = 0;
-  for (const auto& m : ref.motion) {
-    ref_amp += m.amplitude / double(ref.size());
-    ref_step += m.step / double(ref.size());
-  }
   for (int64_t d = 0; d < draws; ++d) {
     Rng rng(derive_seed(opt.seed, stream_id("train draws"), static_cast<uint64_t>(d)));
     std::vector<int64_t> pick = permutation(nt, rng);
@@ -223,15 +238,12 @@ json train_draw_baseline(const DistanceMatrix& tr, const DistanceMatrix& tt, con
     mmd[d] = m.mmd;
     cov[d] = m.cov;
     nna[d] = m.nna;
-    double a = 0, st = 0, o = 0;
-    for (int64_t i : pick) {
-      a += train.motion[i].amplitude / double(n);
-      st += train.motion[i].step / double(n);
-      o += (train.motion[i].components == 1) / double(n);
-    }
-    amp[d] = ref_amp > 0 ? a / ref_amp : 0.0;
-    step[d] = ref_step > 0 ? st / ref_step : 0.0;
-    one[d] = o;
+    std::vector<MotionStats> drawn;
+    for (int64_t i : pick) drawn.push_back(train.motion[static_cast<size_t>(i)]);
+    const json g = motion_summary(drawn);
+    amp[d] = motion_ratio(g, ref_motion, "amplitude");
+    step[d] = motion_ratio(g, ref_motion, "step");
+    one[d] = g["one_component"].get<double>();
   }
   const double lo = (1 - opt.confidence) / 2;
   auto summary = [&](std::vector<double> v) {
@@ -316,29 +328,14 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   }
 
   // Motion: how far and how smoothly the sequences move (relative to their size).
-  auto motion_summary = [](const PreparedSet& s) {
-    double a = 0, st = 0;
-    int64_t one = 0;
-    for (const auto& m : s.motion) {
-      a += m.amplitude;
-      st += m.step;
-      one += m.components == 1;
-    }
-    const double n = std::max<double>(1, double(s.motion.size()));
-    return json{{"amplitude", a / n}, {"step", st / n}, {"one_component", double(one) / n}};
-  };
   out["motion"] = {{"definition", "amplitude: largest vertex displacement from frame 0; step: mean vertex move "
                                   "between consecutive frames; both over the diagonal of frame 0's bounding box, "
                                   "averaged over sequences; one_component: the fraction of sequences whose mesh is "
                                   "one connected component"},
-                   {"generated", motion_summary(gen)},
-                   {"reference", motion_summary(ref)}};
-  {
-    const json g = out["motion"]["generated"], r = out["motion"]["reference"];
-    const double ra = r["amplitude"].get<double>(), rs = r["step"].get<double>();
-    out["motion"]["amplitude_ratio"] = ra > 0 ? g["amplitude"].get<double>() / ra : 0.0;
-    out["motion"]["step_ratio"] = rs > 0 ? g["step"].get<double>() / rs : 0.0;
-  }
+                   {"generated", motion_summary(gen.motion)},
+                   {"reference", motion_summary(ref.motion)}};
+  out["motion"]["amplitude_ratio"] = motion_ratio(out["motion"]["generated"], out["motion"]["reference"], "amplitude");
+  out["motion"]["step_ratio"] = motion_ratio(out["motion"]["generated"], out["motion"]["reference"], "step");
 
   // Copy report: each sample's nearest training sequence, judged against how near held-out
   // references come to the training set.
@@ -365,10 +362,12 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
       for (int64_t r = 0; r < rt.rows; ++r)
         for (int64_t t = 0; t < rt.cols; ++t) tr.d[t * tr.cols + r] = rt(r, t);
       const DistanceMatrix tt = chamfer_matrix(train, train, true, "train x train");
-      out["train_draws"] = train_draw_baseline(tr, tt, rr, train, ref, static_cast<int64_t>(gen.size()), opt);
+      out["train_draws"] =
+          train_draw_baseline(tr, tt, rr, train, out["motion"]["reference"], static_cast<int64_t>(gen.size()), opt);
     }
   }
   json per = json::array();
+  std::set<int64_t> nearest_train;  // distinct training sequences that are some sample's nearest
   for (size_t i = 0; i < gen.size(); ++i) {
     json e = {{"name", gen.names[i]},
               {"file", gen.paths[i]},
@@ -382,6 +381,7 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
       int64_t best = 0;
       for (int64_t t = 1; t < st.cols; ++t)
         if (st(i, t) < st(i, best)) best = t;
+      nearest_train.insert(best);
       const bool copy = st(i, best) < threshold;
       copies += copy;
       nearer_train += st(i, best) < cd.nearest_reference_distance[i];
@@ -402,20 +402,17 @@ json evaluate_sets(const PreparedSet& gen, const PreparedSet& ref, const Prepare
   if (train.size() > 0) {
     // How many training sequences the samples spread over: distinct nearest ones, against what
     // n draws from the T training sequences with replacement give on average, T (1 - (1 - 1/T)^n).
-    std::set<std::string> distinct;
-    for (const auto& e : per) distinct.insert(e["nearest_train"].get<std::string>());
     const double nt = double(train.size()), ng = double(gen.size());
-    out["spread"] = {{"distinct_nearest_train", distinct.size()},
+    out["spread"] = {{"distinct_nearest_train", nearest_train.size()},
                      {"expected_for_training_draws", nt * (1.0 - std::pow(1.0 - 1.0 / nt, ng))},
                      {"definition", "distinct training sequences that are some sample's nearest, and the mean of "
                                     "that count for as many draws from the training set with replacement: far "
                                     "fewer means the samples bunch on a few training sequences"}};
-  }
-  if (train.size() > 0)
     out["copy_report"] = {{"threshold_cd", threshold},
                           {"threshold", "smallest Chamfer distance from any reference to any training sequence"},
                           {"likely_copies", copies},
                           {"samples_nearer_to_train_than_to_reference", nearer_train}};
+  }
   out["seconds"] = cli::now_seconds() - t0;
   return out;
 }

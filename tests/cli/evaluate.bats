@@ -73,3 +73,11 @@ PY
   [[ "$output" == *"x.anime"* ]]
   [ ! -e m.json ]
 }
+
+@test "evaluate --train-draws without --train is a usage error naming the option, leaving no output" {
+  make_set a 1.0
+  run evaluate --generated a --reference a --train-draws 5 -o m.json
+  assert_error 2
+  [[ "$output" == *"--train-draws"* ]]
+  [ ! -e m.json ]
+}
